@@ -1,0 +1,39 @@
+# Build rules shared by every locopush target. Included from the top-level CMakeLists.txt.
+
+if(LOCOPUSH_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Flags for code that runs on the robot: firmware/, hal/, mpc/ and generated solvers.
+# No exceptions, no RTTI, warnings are errors, Eigen may never touch the heap, and every
+# function's stack use is written next to its object file (*.su) for the WCET report.
+function(locopush_embedded_target target)
+  target_compile_options(${target} PRIVATE
+    -Wall -Wextra -Werror -Wshadow -Wnon-virtual-dtor -Wdouble-promotion
+    -fno-exceptions -fno-rtti -fstack-usage)
+  target_compile_definitions(${target} PUBLIC EIGEN_NO_MALLOC)
+endfunction()
+
+# CppUTest comes through pkg-config: Debian's CMake package config for it is broken.
+find_package(PkgConfig REQUIRED)
+if(LOCOPUSH_BUILD_TESTS)
+  pkg_check_modules(CPPUTEST REQUIRED IMPORTED_TARGET cpputest)
+endif()
+
+# locopush_add_test(NAME <name> SOURCES <files...> [LIBS <targets...>] [LABELS <labels...>]
+#                   [ARGS <args...>])
+# One CppUTest executable, registered with CTest. Under a cross build, CTest runs it through
+# CMAKE_CROSSCOMPILING_EMULATOR (qemu-aarch64). Every test links the allocation counter and
+# the shared test main. Label "unit" by default.
+function(locopush_add_test)
+  cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;LABELS;ARGS" ${ARGN})
+  if(NOT T_LABELS)
+    set(T_LABELS unit)
+  endif()
+  add_executable(${T_NAME} ${T_SOURCES})
+  target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} locopush_test_main)
+  target_compile_options(${T_NAME} PRIVATE -Wall -Wextra)
+  add_test(NAME ${T_NAME} COMMAND ${T_NAME} ${T_ARGS})
+  set_tests_properties(${T_NAME} PROPERTIES LABELS "${T_LABELS}")
+endfunction()
