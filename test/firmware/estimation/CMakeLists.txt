@@ -1,0 +1,1 @@
+locopush_add_test(NAME test_estimator SOURCES test_estimator.cpp LIBS locopush_estimation)
