@@ -1,1 +1,2 @@
 locopush_add_test(NAME test_gait SOURCES test_gait.cpp LIBS locopush_control)
+locopush_add_test(NAME test_swing_leg SOURCES test_swing_leg.cpp LIBS locopush_control locopush_hal)
