@@ -1,0 +1,74 @@
+// The path the box should follow: a polyline of waypoints with a speed on each segment, and
+// the time-parametrised reference that stage 1 tracks along it.
+//
+// Arc length s runs from 0 at the first waypoint to length() at the last. The heading of the
+// reference is the path tangent; near a corner it turns linearly over `corner_blend_m` of arc
+// length either side, so the heading reference has no jumps.
+//
+// Fixed capacity (kMaxWaypoints); set() validates everything and leaves the path unchanged on
+// bad input.
+#pragma once
+
+#include <cstdint>
+
+namespace locopush::control {
+
+struct Waypoint {
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double speed_mps = 0.0;  ///< speed on the segment from this waypoint to the next
+};
+
+enum class PathStatus : std::uint8_t {
+  Ok,
+  TooFewPoints,     ///< fewer than two waypoints
+  TooManyPoints,    ///< more than kMaxWaypoints
+  NonFinite,
+  RepeatedPoint,    ///< two consecutive waypoints closer than 1 mm
+  BadSpeed,         ///< negative or above kMaxSpeed_mps
+};
+
+const char* to_string(PathStatus s);
+
+struct PathPoint {
+  double x_m = 0.0, y_m = 0.0;
+  double heading_rad = 0.0;   ///< blended tangent direction
+  double speed_mps = 0.0;     ///< segment speed at this arc length
+  double s_m = 0.0;
+};
+
+class Path {
+ public:
+  static constexpr int kMaxWaypoints = 256;
+  static constexpr double kMaxSpeed_mps = 2.0;
+
+  PathStatus set(const Waypoint* points, int count, double corner_blend_m = 0.1);
+  /// A straight segment from (x0, y0) to a target, at one speed: the point-to-target mode.
+  PathStatus set_target(double x0_m, double y0_m, double x1_m, double y1_m, double speed_mps);
+
+  int size() const { return count_; }
+  double length() const { return count_ > 0 ? s_[count_ - 1] : 0.0; }
+  const Waypoint& waypoint(int i) const { return points_[i]; }
+
+  /// The point at arc length s (clamped to [0, length]).
+  PathPoint at(double s_m) const;
+  /// Arc length of the point of the path nearest to (x, y).
+  double project(double x_m, double y_m) const;
+
+ private:
+  int segment_of(double s_m) const;
+  double segment_heading(int seg) const;
+
+  Waypoint points_[kMaxWaypoints]{};
+  double s_[kMaxWaypoints]{};  ///< arc length at each waypoint
+  int count_ = 0;
+  double blend_m_ = 0.1;
+};
+
+/// Advances the reference's arc length along the path at the path's speed, but never more than
+/// `max_lead_m` ahead of the box's own projection, so a box that stalls is not left behind by
+/// a reference that runs away. Returns the new arc length.
+double advance_reference(const Path& path, double s_ref_m, double s_box_m, double dt_s,
+                         double max_lead_m);
+
+}  // namespace locopush::control

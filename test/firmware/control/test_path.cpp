@@ -1,0 +1,82 @@
+#include "firmware/control/path.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+#include <cmath>
+#include <limits>
+
+using namespace locopush::control;
+
+TEST_GROUP(Path) {
+  Path path;
+  // An L: 2 m along +x at 0.5 m/s, then 1 m along +y at 0.1 m/s.
+  const Waypoint ell[3] = {{0.0, 0.0, 0.5}, {2.0, 0.0, 0.1}, {2.0, 1.0, 0.0}};
+};
+
+TEST(Path, MeasuresArcLengthAndInterpolatesPositions) {
+  CHECK(path.set(ell, 3) == PathStatus::Ok);
+  DOUBLES_EQUAL(3.0, path.length(), 1e-12);
+  const PathPoint p = path.at(2.5);
+  DOUBLES_EQUAL(2.0, p.x_m, 1e-12);
+  DOUBLES_EQUAL(0.5, p.y_m, 1e-12);
+  DOUBLES_EQUAL(0.1, p.speed_mps, 1e-12);
+  DOUBLES_EQUAL(0.5, path.at(1.0).speed_mps, 1e-12);
+}
+
+TEST(Path, HeadingIsTheTangentAwayFromCorners) {
+  CHECK(path.set(ell, 3, 0.1) == PathStatus::Ok);
+  DOUBLES_EQUAL(0.0, path.at(1.0).heading_rad, 1e-12);
+  DOUBLES_EQUAL(M_PI / 2, path.at(2.5).heading_rad, 1e-12);
+}
+
+TEST(Path, HeadingTurnsContinuouslyThroughACorner) {
+  CHECK(path.set(ell, 3, 0.1) == PathStatus::Ok);
+  DOUBLES_EQUAL(M_PI / 4, path.at(2.0).heading_rad, 1e-9);
+  double largest_step = 0.0;
+  for (double s = 1.8; s < 2.2; s += 1e-4) {
+    largest_step = std::max(largest_step, std::fabs(path.at(s + 1e-4).heading_rad - path.at(s).heading_rad));
+  }
+  // 90 degrees over 0.2 m of arc: about 7.9e-4 rad per 1e-4 m.
+  CHECK_TRUE(largest_step < 1e-3);
+}
+
+TEST(Path, ProjectsPointsOntoTheNearestSegment) {
+  CHECK(path.set(ell, 3) == PathStatus::Ok);
+  DOUBLES_EQUAL(1.2, path.project(1.2, -0.3), 1e-12);
+  DOUBLES_EQUAL(2.6, path.project(2.4, 0.6), 1e-12);
+  DOUBLES_EQUAL(0.0, path.project(-1.0, 0.0), 1e-12);
+  DOUBLES_EQUAL(3.0, path.project(2.0, 5.0), 1e-12);
+}
+
+TEST(Path, ReferenceAdvancesAtThePathSpeedButWaitsForAStalledBox) {
+  CHECK(path.set(ell, 3) == PathStatus::Ok);
+  double s = 0.0;
+  for (int i = 0; i < 100; ++i) s = advance_reference(path, s, s, 0.01, 0.3);  // box keeps up
+  DOUBLES_EQUAL(0.5, s, 1e-9);
+  for (int i = 0; i < 200; ++i) s = advance_reference(path, s, 0.5, 0.01, 0.3);  // box stalls at 0.5
+  DOUBLES_EQUAL(0.8, s, 1e-9);
+  for (int i = 0; i < 10000; ++i) s = advance_reference(path, s, path.length(), 0.01, 0.3);
+  DOUBLES_EQUAL(path.length(), s, 1e-9);
+}
+
+TEST(Path, TargetModePointsTheHeadingAtTheTarget) {
+  CHECK(path.set_target(1.0, 1.0, 2.0, 2.0, 0.3) == PathStatus::Ok);
+  DOUBLES_EQUAL(M_PI / 4, path.at(0.3).heading_rad, 1e-12);
+  DOUBLES_EQUAL(std::sqrt(2.0), path.length(), 1e-12);
+}
+
+TEST(Path, RejectsBadWaypointsAndKeepsTheOldPath) {
+  CHECK(path.set(ell, 3) == PathStatus::Ok);
+  const Waypoint one[1] = {{0, 0, 0.1}};
+  CHECK(path.set(one, 1) == PathStatus::TooFewPoints);
+  Waypoint bad[2] = {{0, 0, 0.1}, {1, 0, 0.1}};
+  bad[1].x_m = std::numeric_limits<double>::quiet_NaN();
+  CHECK(path.set(bad, 2) == PathStatus::NonFinite);
+  bad[1].x_m = 0.0;
+  CHECK(path.set(bad, 2) == PathStatus::RepeatedPoint);
+  bad[1].x_m = 1.0;
+  bad[0].speed_mps = -0.1;
+  CHECK(path.set(bad, 2) == PathStatus::BadSpeed);
+  CHECK(path.set(ell, Path::kMaxWaypoints + 1) == PathStatus::TooManyPoints);
+  DOUBLES_EQUAL(3.0, path.length(), 1e-12);
+}
