@@ -1,0 +1,128 @@
+// Unitree A1 parameters: geometry, joint limits, actuator limits and mass properties.
+//
+// Source: unitree_ros `a1_description` (xacro/const.xacro), as adopted by the locopush spec.
+// The SRBD values are the lumped ones DRCL uses for its convex MPC.
+//
+// Leg and joint order everywhere in locopush: FR, FL, RR, RL, and within a leg hip (abduction),
+// thigh, calf. Joint j of leg l sits at flat index 3*l + j (see joint_index).
+#pragma once
+
+#include <cstdint>
+
+namespace locopush::model {
+
+enum class Leg : std::uint8_t { FR = 0, FL = 1, RR = 2, RL = 3 };
+enum class Joint : std::uint8_t { Hip = 0, Thigh = 1, Calf = 2 };
+
+inline constexpr int kNumLegs = 4;
+inline constexpr int kJointsPerLeg = 3;
+inline constexpr int kNumJoints = kNumLegs * kJointsPerLeg;
+
+inline constexpr Leg kAllLegs[kNumLegs] = {Leg::FR, Leg::FL, Leg::RR, Leg::RL};
+
+constexpr int leg_index(Leg leg) { return static_cast<int>(leg); }
+
+/// Position of a joint in the flat 12-joint vector (motor commands, joint states).
+constexpr int joint_index(Leg leg, Joint joint) {
+  return leg_index(leg) * kJointsPerLeg + static_cast<int>(joint);
+}
+
+/// +1 for the left legs (FL, RL), -1 for the right legs: the sign of the leg's y offsets.
+constexpr double side_sign(Leg leg) { return (leg == Leg::FL || leg == Leg::RL) ? 1.0 : -1.0; }
+
+/// +1 for the front legs (FR, FL), -1 for the rear legs: the sign of the hip's x offset.
+constexpr double fore_sign(Leg leg) { return (leg == Leg::FR || leg == Leg::FL) ? 1.0 : -1.0; }
+
+constexpr const char* to_string(Leg leg) {
+  switch (leg) {
+    case Leg::FR: return "FR";
+    case Leg::FL: return "FL";
+    case Leg::RR: return "RR";
+    case Leg::RL: return "RL";
+  }
+  return "??";
+}
+
+/// Closed interval of admissible joint angles.
+struct JointLimits {
+  double min_rad;
+  double max_rad;
+};
+
+/// Principal moments of inertia about the body axes (products of inertia neglected).
+struct PrincipalInertia {
+  double xx_kgm2;
+  double yy_kgm2;
+  double zz_kgm2;
+};
+
+inline constexpr double kPi = 3.14159265358979323846;
+inline constexpr double kRadPerDeg = kPi / 180.0;
+
+/// Standard gravity as used by the MPC models [m/s^2].
+inline constexpr double kGravity_mps2 = 9.81;
+
+namespace a1 {
+
+// ---- Geometry -------------------------------------------------------------------------------
+// Body frame: origin at the trunk origin, x forward, y left, z up. The hip (abduction) joint of
+// leg l sits at (fore_sign(l) * kHipOffsetX_m, side_sign(l) * kHipOffsetY_m, 0).
+
+inline constexpr double kHipOffsetX_m = 0.1805;  ///< trunk origin to hip joint, along x
+inline constexpr double kHipOffsetY_m = 0.047;   ///< trunk origin to hip joint, along y
+/// Hip joint to thigh joint along the abduction-rotated y axis, outward (URDF "thigh_offset").
+inline constexpr double kAbductionOffset_m = 0.0838;
+inline constexpr double kThighLength_m = 0.2;  ///< thigh joint to knee (calf joint)
+inline constexpr double kCalfLength_m = 0.2;   ///< knee to the centre of the foot sphere
+/// Radius of the foot sphere. Kinematics works with the sphere's centre; the contact point on
+/// flat ground is kFootRadius_m below it.
+inline constexpr double kFootRadius_m = 0.02;
+
+// ---- Joint and actuator limits --------------------------------------------------------------
+// The URDF gives the angle limits in whole or half degrees; they are kept exact here.
+
+// In radians: hip ±0.8029, thigh -1.0472…4.1888, calf -2.6965…-0.9163.
+inline constexpr JointLimits kHipLimits = {-46.0 * kRadPerDeg, 46.0 * kRadPerDeg};
+inline constexpr JointLimits kThighLimits = {-60.0 * kRadPerDeg, 240.0 * kRadPerDeg};
+inline constexpr JointLimits kCalfLimits = {-154.5 * kRadPerDeg, -52.5 * kRadPerDeg};
+
+/// Angle limits indexed by Joint (hip, thigh, calf); the same for every leg.
+inline constexpr JointLimits kJointLimits[kJointsPerLeg] = {kHipLimits, kThighLimits, kCalfLimits};
+
+inline constexpr double kMaxJointTorque_Nm = 33.5;    ///< every joint, either direction
+inline constexpr double kMaxJointSpeed_radps = 21.0;  ///< every joint, either direction
+
+// ---- Mass properties ------------------------------------------------------------------------
+
+inline constexpr double kTrunkMass_kg = 6.0;
+inline constexpr double kHipMass_kg = 0.696;
+inline constexpr double kThighMass_kg = 1.013;
+inline constexpr double kCalfMass_kg = 0.166;
+inline constexpr double kFootMass_kg = 0.06;
+inline constexpr double kLegMass_kg = kHipMass_kg + kThighMass_kg + kCalfMass_kg + kFootMass_kg;
+/// Sum of the links (13.74 kg): what the feet carry when the robot stands.
+inline constexpr double kTotalMass_kg = kTrunkMass_kg + kNumLegs * kLegMass_kg;
+
+/// Trunk alone, about its centre of mass.
+inline constexpr PrincipalInertia kTrunkInertia = {0.0159, 0.0378, 0.0457};
+
+/// Single-rigid-body model with the legs lumped into the trunk (DRCL's values).
+inline constexpr double kSrbdMass_kg = 12.0;
+inline constexpr PrincipalInertia kSrbdInertia = {0.0168, 0.0565, 0.064};
+
+// ---- Standing ---------------------------------------------------------------------------------
+// Stand height = height of the trunk origin above flat ground.
+
+inline constexpr double kStandHeightMin_m = 0.28;
+inline constexpr double kStandHeightMax_m = 0.30;
+inline constexpr double kStandHeightNominal_m = 0.30;
+
+static_assert(kStandHeightMin_m <= kStandHeightNominal_m &&
+              kStandHeightNominal_m <= kStandHeightMax_m);
+static_assert(kThighLimits.max_rad - kThighLimits.min_rad < 2.0 * kPi,
+              "inverse kinematics relies on the thigh range being shorter than a full turn");
+static_assert(kCalfLimits.max_rad < 0.0,
+              "the A1's knee bends backward only: calf angles are negative");
+
+}  // namespace a1
+}  // namespace locopush::model

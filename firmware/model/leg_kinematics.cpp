@@ -1,0 +1,193 @@
+#include "firmware/model/leg_kinematics.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace locopush::model {
+namespace {
+
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+
+constexpr double kThigh_m = a1::kThighLength_m;
+constexpr double kCalf_m = a1::kCalfLength_m;
+
+/// Slack on the squared-distance reachability tests [m^2]: lets a target that FK put exactly
+/// on a boundary (leg plane through the hip axis, fully stretched leg) survive rounding. A
+/// target accepted through the slack is off by at most ~1e-11 m.
+constexpr double kReachTolerance_m2 = 1e-12;
+
+/// Slack on the joint-limit tests inside IK [rad]; accepted angles are clamped onto the limit.
+/// Moving a joint by this much moves the foot by less than 0.5e-9 m.
+constexpr double kIkLimitTolerance_rad = 1e-9;
+
+/// Centre of the thigh range. Wrapping thigh angles into [centre - pi, centre + pi) splits the
+/// unreachable 60 degree gap of the range, so no admissible angle sits on the wrap boundary.
+constexpr double kThighCentre_rad = 0.5 * (a1::kThighLimits.min_rad + a1::kThighLimits.max_rad);
+
+/// angle_rad shifted by a multiple of 2 pi into [centre_rad - pi, centre_rad + pi).
+/// Valid for |angle_rad - centre_rad| < 3 pi, which holds for every use below.
+double wrap_near(double angle_rad, double centre_rad) {
+  if (angle_rad >= centre_rad + kPi) return angle_rad - 2.0 * kPi;
+  if (angle_rad < centre_rad - kPi) return angle_rad + 2.0 * kPi;
+  return angle_rad;
+}
+
+/// Foot relative to the thigh joint in the leg plane: the frame after the abduction rotation,
+/// x along body x, z along the rotated z axis (down the straight leg is -z).
+struct LegPlanePoint {
+  double x_m;
+  double z_m;
+};
+
+LegPlanePoint leg_plane_foot(double q_thigh_rad, double q_calf_rad) {
+  const double knee_rad = q_thigh_rad + q_calf_rad;  // calf direction relative to straight down
+  return {-kThigh_m * std::sin(q_thigh_rad) - kCalf_m * std::sin(knee_rad),
+          -kThigh_m * std::cos(q_thigh_rad) - kCalf_m * std::cos(knee_rad)};
+}
+
+/// Signed abduction offset: the thigh joint sits this far along the rotated y axis [m].
+double abduction_offset_m(Leg leg) { return side_sign(leg) * a1::kAbductionOffset_m; }
+
+double clamp_angle(double q_rad, JointLimits limits) {
+  if (std::isnan(q_rad)) q_rad = 0.0;
+  return std::clamp(q_rad, limits.min_rad, limits.max_rad);
+}
+
+bool within(double q_rad, JointLimits limits, double tolerance_rad) {
+  return std::isfinite(q_rad) && q_rad >= limits.min_rad - tolerance_rad &&
+         q_rad <= limits.max_rad + tolerance_rad;
+}
+
+bool within_limits_by(const Vector3d& q_rad, double tolerance_rad) {
+  for (int j = 0; j < kJointsPerLeg; ++j) {
+    if (!within(q_rad(j), a1::kJointLimits[j], tolerance_rad)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+const char* to_string(IkStatus status) {
+  switch (status) {
+    case IkStatus::Ok: return "Ok";
+    case IkStatus::OutOfReach: return "OutOfReach";
+    case IkStatus::OutsideJointLimits: return "OutsideJointLimits";
+    case IkStatus::NonFiniteInput: return "NonFiniteInput";
+  }
+  return "Unknown";
+}
+
+bool all_finite(const Vector3d& v) {
+  return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
+}
+
+Vector3d hip_position_body(Leg leg) {
+  return {fore_sign(leg) * a1::kHipOffsetX_m, side_sign(leg) * a1::kHipOffsetY_m, 0.0};
+}
+
+Vector3d foot_position_hip(Leg leg, const Vector3d& q_rad) {
+  // The leg-plane point (x, abduction offset, z) rotated about x by the hip angle.
+  const LegPlanePoint foot = leg_plane_foot(q_rad(1), q_rad(2));
+  const double abd_m = abduction_offset_m(leg);
+  const double c = std::cos(q_rad(0));
+  const double s = std::sin(q_rad(0));
+  return {foot.x_m, c * abd_m - s * foot.z_m, s * abd_m + c * foot.z_m};
+}
+
+Vector3d foot_position_body(Leg leg, const Vector3d& q_rad) {
+  return hip_position_body(leg) + foot_position_hip(leg, q_rad);
+}
+
+Matrix3d foot_jacobian(Leg leg, const Vector3d& q_rad) {
+  const LegPlanePoint foot = leg_plane_foot(q_rad(1), q_rad(2));
+  const double knee_rad = q_rad(1) + q_rad(2);
+  const double abd_m = abduction_offset_m(leg);
+  const double c = std::cos(q_rad(0));
+  const double s = std::sin(q_rad(0));
+  const double y_m = c * abd_m - s * foot.z_m;  // foot in the hip frame
+  const double z_m = s * abd_m + c * foot.z_m;
+
+  // Leg-plane derivatives: d(x, z)/d(thigh) = (z, -x); d(x, z)/d(calf) = lc (-cos, sin)(knee).
+  const double dx_dthigh = foot.z_m;
+  const double dz_dthigh = -foot.x_m;
+  const double dx_dcalf = -kCalf_m * std::cos(knee_rad);
+  const double dz_dcalf = kCalf_m * std::sin(knee_rad);
+
+  Matrix3d jacobian;
+  // clang-format off
+  // Hip: rotation about x moves the foot along x_axis × p = (0, -z, y).
+  // Thigh, calf: leg-plane motion, with the plane's z axis rotated to (0, -s, c).
+  jacobian << 0.0, dx_dthigh, dx_dcalf,
+              -z_m, -s * dz_dthigh, -s * dz_dcalf,
+              y_m, c * dz_dthigh, c * dz_dcalf;
+  // clang-format on
+  return jacobian;
+}
+
+Vector3d joint_torque_from_foot_force(Leg leg, const Vector3d& q_rad, const Vector3d& f_foot_N) {
+  return foot_jacobian(leg, q_rad).transpose() * f_foot_N;
+}
+
+Vector3d stance_torque_from_grf(Leg leg, const Vector3d& q_rad, const Vector3d& f_grf_N) {
+  return joint_torque_from_foot_force(leg, q_rad, -f_grf_N);
+}
+
+IkStatus inverse_kinematics(Leg leg, const Vector3d& p_foot_body_m, Vector3d& q_rad) {
+  if (!all_finite(p_foot_body_m)) return IkStatus::NonFiniteInput;
+  const Vector3d p = p_foot_body_m - hip_position_body(leg);  // hip frame
+  const double abd_m = abduction_offset_m(leg);
+
+  // Abduction. Seen along x, the foot is the leg-plane point (abd, z_plane) rotated by the hip
+  // angle, so y^2 + z^2 = abd^2 + z_plane^2. Closer to the hip axis than abd is unreachable.
+  const double z_plane_sq = p.y() * p.y() + p.z() * p.z() - abd_m * abd_m;
+  if (z_plane_sq < -kReachTolerance_m2) return IkStatus::OutOfReach;
+  const double z_plane_abs = std::sqrt(std::max(z_plane_sq, 0.0));
+
+  // Knee. The thigh-joint-to-foot distance in the leg plane fixes the calf angle (law of
+  // cosines); the knee-backward branch is the negative one.
+  const double reach_sq = p.x() * p.x() + z_plane_abs * z_plane_abs;
+  const double longest_sq = (kThigh_m + kCalf_m) * (kThigh_m + kCalf_m);
+  const double shortest_sq = (kThigh_m - kCalf_m) * (kThigh_m - kCalf_m);
+  if (reach_sq > longest_sq + kReachTolerance_m2 || reach_sq < shortest_sq - kReachTolerance_m2) {
+    return IkStatus::OutOfReach;
+  }
+  const double cos_calf =
+      (reach_sq - kThigh_m * kThigh_m - kCalf_m * kCalf_m) / (2.0 * kThigh_m * kCalf_m);
+  const double q_calf = -std::acos(std::clamp(cos_calf, -1.0, 1.0));
+  if (!within(q_calf, a1::kCalfLimits, kIkLimitTolerance_rad)) return IkStatus::OutsideJointLimits;
+
+  // Thigh. With the calf fixed the leg is a rigid link of length D at angle phi from the thigh:
+  // (x, z_plane) = -D (sin(thigh + phi), cos(thigh + phi)).
+  const double phi_rad =
+      std::atan2(kCalf_m * std::sin(q_calf), kThigh_m + kCalf_m * std::cos(q_calf));
+
+  // Two abduction solutions: the foot below the thigh axis in the leg plane (the standing
+  // branch, tried first) or above it. Within the limits at most these two exist: the calf is
+  // unique on its branch and the hip and thigh ranges are shorter than a full turn.
+  const double z_plane_candidates[2] = {-z_plane_abs, z_plane_abs};
+  for (const double z_plane : z_plane_candidates) {
+    const double q_hip = wrap_near(std::atan2(p.z(), p.y()) - std::atan2(z_plane, abd_m), 0.0);
+    const double q_thigh = wrap_near(std::atan2(-p.x(), -z_plane) - phi_rad, kThighCentre_rad);
+    const Vector3d q(q_hip, q_thigh, q_calf);
+    if (within_limits_by(q, kIkLimitTolerance_rad)) {
+      q_rad = clamp_to_limits(q);
+      return IkStatus::Ok;
+    }
+  }
+  return IkStatus::OutsideJointLimits;
+}
+
+bool within_limits(const Vector3d& q_rad) { return within_limits_by(q_rad, 0.0); }
+
+Vector3d clamp_to_limits(const Vector3d& q_rad) {
+  return {clamp_angle(q_rad(0), a1::kHipLimits), clamp_angle(q_rad(1), a1::kThighLimits),
+          clamp_angle(q_rad(2), a1::kCalfLimits)};
+}
+
+Vector3d stand_foot_position_body(Leg leg, double stand_height_m) {
+  return hip_position_body(leg) +
+         Vector3d(0.0, abduction_offset_m(leg), -(stand_height_m - a1::kFootRadius_m));
+}
+
+}  // namespace locopush::model

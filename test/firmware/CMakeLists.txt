@@ -1,0 +1,4 @@
+# Tests of firmware/, mirroring its tree.
+add_subdirectory(model)
+add_subdirectory(estimation)
+add_subdirectory(control)
