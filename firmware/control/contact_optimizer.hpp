@@ -1,0 +1,119 @@
+// Stage 1, the contact optimizer: plans the push force f_c and the contact offset d on the
+// box's rear face over the horizon, from the box's planar dynamics (docs/model-notes.md).
+//
+//   x = [psi, px, py, omega, vx, vy, g],  u = [f_c, d]
+//   psi' = omega,  p' = v,  omega' = -(fbar_c,k / I_z) d,
+//   v' = e1(psibar_k) f_c / m_b - mu g h_k,  g' = 0
+// linearised at every horizon step about the previous plan shifted by one solve (LTV), with
+// h_k the direction of the planned velocity (e1(psibar_k) when the box is nearly still), and
+// discretised exactly (the continuous A is nilpotent: A^3 = 0).
+//
+// Cost per step: the tracking error to the reference weighted by Q (diagonal), the deviation
+// of f_c from the steady push mu m_b g and of d from 0 weighted by R, and optionally a change
+// of d against the previous plan (suppresses chattering of the contact point).
+#pragma once
+
+#include <cstdint>
+
+#include "firmware/control/path.hpp"
+#include "firmware/control/qp_stages.hpp"
+#include "mpc/qp_types.hpp"
+
+namespace locopush::control {
+
+/// The box being pushed and the head that pushes it.
+struct BoxParams {
+  double mass_kg = 5.0;
+  double depth_m = 0.4;      ///< a: along the push direction e1
+  double width_m = 0.4;      ///< b: along e2, the face the head slides on
+  double mu = 0.5;           ///< box-ground friction the planner assumes
+  double head_radius_m = 0.03;
+  double face_margin_m = 0.03;  ///< keeps the contact this far inside the face's edges
+
+  double yaw_inertia_kgm2() const { return mass_kg * (depth_m * depth_m + width_m * width_m) / 12.0; }
+  double d_max_m() const { return 0.5 * width_m - head_radius_m - face_margin_m; }
+};
+
+/// Box state in the world frame (stage 1's state without the gravity entry).
+struct BoxPlanarState {
+  double yaw_rad = 0.0, x_m = 0.0, y_m = 0.0;
+  double yaw_rate_radps = 0.0, vx_mps = 0.0, vy_mps = 0.0;
+};
+
+struct ContactOptimizerParams {
+  double f_max_N = 60.0;
+  double gravity_mps2 = 9.81;
+  double v_eps_mps = 0.02;     ///< below this speed friction is assumed to oppose e1
+  double solve_period_s = 0.003;
+  // Weights (diagonal Q and R); a table a user may retune at run time.
+  double q_yaw = 40.0, q_pos = 300.0, q_yaw_rate = 1.0, q_vel = 20.0;
+  double terminal_factor = 3.0;   ///< Q_N = terminal_factor * Q
+  double r_force = 2e-3;          ///< on (f_c - mu m g)
+  double r_offset = 2.0;          ///< on d
+  double r_offset_change = 5.0;   ///< on d_k - (previous plan's d_k)
+};
+
+/// The reference the box should follow over the horizon, k = 0..N (k = 0 is now).
+template <int N>
+struct BoxReference {
+  BoxPlanarState at[N + 1];
+};
+
+/// Fills a reference from the path: positions along the path at its speed, starting at arc
+/// length s_ref_m; heading the path tangent, unwrapped to stay within pi of `yaw_near_rad`;
+/// velocities and yaw rate consistent with them.
+template <int N>
+void box_reference_from_path(const Path& path, double s_ref_m, double dt_s, double yaw_near_rad,
+                             BoxReference<N>& ref);
+
+enum class PlanStatus : std::uint8_t { Ok, SolverFailed, BadInput };
+
+template <int N>
+struct ContactPlan {
+  double f_c_N[N] = {};
+  double d_m[N] = {};
+  BoxPlanarState predicted[N + 1];
+  mpc::QpResult qp{};
+  bool valid = false;  ///< a solved plan (or a valid previous one shifted)
+};
+
+template <class Qp>
+class ContactOptimizer {
+ public:
+  static constexpr int N = Qp::N;
+  using Plan = ContactPlan<N>;
+  using Reference = BoxReference<N>;
+
+  void configure(const BoxParams& box, const ContactOptimizerParams& params);
+  const BoxParams& box() const { return box_; }
+  const ContactOptimizerParams& params() const { return params_; }
+  void reset() { have_plan_ = false; }
+
+  /// Plans from the box state x0 toward the reference. On success `plan` holds the new plan
+  /// and it becomes the linearisation point of the next solve.
+  PlanStatus solve(const BoxPlanarState& x0, const Reference& ref, Plan& plan);
+
+  const typename Qp::Problem& problem() const { return problem_; }
+
+ private:
+  void linearisation_point(const BoxPlanarState& x0, const Reference& ref);
+  void build(const BoxPlanarState& x0, const Reference& ref);
+
+  BoxParams box_{};
+  ContactOptimizerParams params_{};
+  typename Qp::Problem problem_{};
+  typename Qp::Workspace workspace_{};
+  Plan last_{};
+  bool have_plan_ = false;
+  // Linearisation point per step: yaw, push force, velocity.
+  double yaw_bar_[N] = {};
+  double f_bar_[N] = {};
+  double vx_bar_[N] = {};
+  double vy_bar_[N] = {};
+  double d_prev_[N] = {};
+};
+
+extern template class ContactOptimizer<Stage1Qp>;
+extern template class ContactOptimizer<Stage1Dt3msQp>;
+
+}  // namespace locopush::control

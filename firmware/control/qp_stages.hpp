@@ -1,0 +1,46 @@
+// The generated QP solvers, seen by the controllers through one small traits struct per
+// stage and variant: the controllers are templates over these, so the literal dt = 3 ms build
+// runs the same controller code on its own solver.
+#pragma once
+
+#include "mpc/generated/stage1_dt3ms_qp.hpp"
+#include "mpc/generated/stage1_qp.hpp"
+#include "mpc/generated/stage2_dt3ms_qp.hpp"
+#include "mpc/generated/stage2_qp.hpp"
+
+namespace locopush::control {
+
+#define LOCOPUSH_QP_STAGE(Name, ns)                                                        \
+  struct Name {                                                                            \
+    using Problem = ::locopush::mpc::ns::Problem;                                          \
+    using Workspace = ::locopush::mpc::ns::Workspace;                                      \
+    static constexpr int N = ::locopush::mpc::ns::N;                                       \
+    static constexpr int nx = ::locopush::mpc::ns::nx;                                     \
+    static constexpr int nu = ::locopush::mpc::ns::nu;                                     \
+    static constexpr double kDt = ::locopush::mpc::ns::kDt;                                \
+    static ::locopush::mpc::QpResult solve(const Problem& p, Workspace& w,                 \
+                                           const ::locopush::mpc::QpOptions& o) {          \
+      return ::locopush::mpc::ns::solve(p, w, o);                                          \
+    }                                                                                      \
+  }
+
+LOCOPUSH_QP_STAGE(Stage1Qp, stage1);
+LOCOPUSH_QP_STAGE(Stage1Dt3msQp, stage1_dt3ms);
+LOCOPUSH_QP_STAGE(Stage2QpBase, stage2);
+LOCOPUSH_QP_STAGE(Stage2Dt3msQpBase, stage2_dt3ms);
+
+/// Stage 2 also exposes where each friction-row coefficient sits in Problem::D.
+struct Stage2Qp : Stage2QpBase {
+  static constexpr int nc = ::locopush::mpc::stage2::nc;
+  static constexpr int d_index(int row, int col) { return ::locopush::mpc::stage2::d_index(row, col); }
+};
+struct Stage2Dt3msQp : Stage2Dt3msQpBase {
+  static constexpr int nc = ::locopush::mpc::stage2_dt3ms::nc;
+  static constexpr int d_index(int row, int col) {
+    return ::locopush::mpc::stage2_dt3ms::d_index(row, col);
+  }
+};
+
+#undef LOCOPUSH_QP_STAGE
+
+}  // namespace locopush::control

@@ -1,0 +1,153 @@
+#include "firmware/control/contact_optimizer.hpp"
+
+#include "alloc_counter.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+using namespace locopush::control;
+
+namespace {
+
+constexpr int N = Stage1Qp::N;
+
+// A straight path along +x at `speed`, and a box on it moving with the reference.
+struct StraightPush {
+  Path path;
+  BoxReference<N> ref;
+  BoxPlanarState x0;
+  explicit StraightPush(double speed, double dt = Stage1Qp::kDt) {
+    const Waypoint w[2] = {{0.0, 0.0, speed}, {20.0, 0.0, 0.0}};
+    CHECK(path.set(w, 2) == PathStatus::Ok);
+    box_reference_from_path<N>(path, 1.0, dt, 0.0, ref);
+    x0 = ref.at[0];
+  }
+};
+
+}  // namespace
+
+TEST_GROUP(ContactOptimizer) {
+  ContactOptimizer<Stage1Qp> opt;
+  ContactPlan<N> plan;
+  BoxParams box;
+  ContactOptimizerParams params;
+  void setup() override { opt.configure(box, params); }
+  double steady_force() const { return box.mu * box.mass_kg * params.gravity_mps2; }
+};
+
+TEST(ContactOptimizer, SteadyPushAtConstantSpeedUsesTheFrictionForce) {
+  StraightPush s(0.3);
+  CHECK(opt.solve(s.x0, s.ref, plan) == PlanStatus::Ok);
+  CHECK_TRUE(plan.valid);
+  for (int k = 0; k < N; ++k) {
+    DOUBLES_EQUAL(steady_force(), plan.f_c_N[k], 1e-4);
+    DOUBLES_EQUAL(0.0, plan.d_m[k], 1e-6);
+  }
+}
+
+TEST(ContactOptimizer, PushesLeftOfCentreToTurnABoxYawedLeftClockwise) {
+  StraightPush s(0.3);
+  s.x0.yaw_rad = 0.15;  // heading above the path's
+  CHECK(opt.solve(s.x0, s.ref, plan) == PlanStatus::Ok);
+  CHECK_TRUE(plan.d_m[0] > 0.01);
+  // The torque -d f_c turns the box clockwise: the planned yaw rate goes negative.
+  CHECK_TRUE(plan.predicted[1].yaw_rate_radps < 0.0);
+  CHECK_TRUE(plan.predicted[N].yaw_rad < s.x0.yaw_rad);
+}
+
+TEST(ContactOptimizer, MirroredYawMirrorsTheContactOffset) {
+  StraightPush s(0.3);
+  s.x0.yaw_rad = 0.15;
+  CHECK(opt.solve(s.x0, s.ref, plan) == PlanStatus::Ok);
+  ContactPlan<N> left = plan;
+  ContactOptimizer<Stage1Qp> other;
+  other.configure(box, params);
+  s.x0.yaw_rad = -0.15;
+  CHECK(other.solve(s.x0, s.ref, plan) == PlanStatus::Ok);
+  CHECK_TRUE(plan.d_m[0] < -0.01);
+  for (int k = 0; k < N; ++k) {
+    DOUBLES_EQUAL(-left.d_m[k], plan.d_m[k], 1e-6);
+    DOUBLES_EQUAL(left.f_c_N[k], plan.f_c_N[k], 1e-5);
+  }
+}
+
+TEST(ContactOptimizer, PushesHarderWhenTheBoxLagsBehindASpeedStep) {
+  StraightPush s(0.5);
+  s.x0.vx_mps = 0.2;  // the set point just stepped from 0.2 to 0.5 m/s
+  CHECK(opt.solve(s.x0, s.ref, plan) == PlanStatus::Ok);
+  CHECK_TRUE(plan.f_c_N[0] > 1.2 * steady_force());
+}
+
+TEST(ContactOptimizer, EasesOffWhenTheBoxRunsAhead) {
+  StraightPush s(0.3);
+  s.x0.vx_mps = 0.5;
+  CHECK(opt.solve(s.x0, s.ref, plan) == PlanStatus::Ok);
+  CHECK_TRUE(plan.f_c_N[0] < 0.8 * steady_force());
+}
+
+TEST(ContactOptimizer, BoundsHoldFromAnyState) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> yaw(-0.6, 0.6), off(-0.3, 0.3), v(-0.2, 0.8), w(-1.0, 1.0);
+  StraightPush s(0.4);
+  const double d_max = box.d_max_m();
+  for (int trial = 0; trial < 200; ++trial) {
+    BoxPlanarState x = s.x0;
+    x.yaw_rad = yaw(rng);
+    x.y_m = off(rng);
+    x.vx_mps = v(rng);
+    x.yaw_rate_radps = w(rng);
+    CHECK(opt.solve(x, s.ref, plan) == PlanStatus::Ok);
+    for (int k = 0; k < N; ++k) {
+      CHECK_TRUE(plan.f_c_N[k] >= -1e-9 && plan.f_c_N[k] <= params.f_max_N + 1e-9);
+      CHECK_TRUE(plan.d_m[k] >= -d_max - 1e-9 && plan.d_m[k] <= d_max + 1e-9);
+    }
+  }
+}
+
+TEST(ContactOptimizer, PredictionFollowsTheLinearModelItSolved) {
+  StraightPush s(0.3);
+  s.x0.yaw_rad = 0.1;
+  CHECK(opt.solve(s.x0, s.ref, plan) == PlanStatus::Ok);
+  // First step by hand: yaw rate after one step = -(f_bar / I_z) d dt (from rest in yaw).
+  const double f_bar = steady_force();  // cold start linearises at the steady force
+  const double expected = -(f_bar / box.yaw_inertia_kgm2()) * plan.d_m[0] * Stage1Qp::kDt;
+  DOUBLES_EQUAL(expected, plan.predicted[1].yaw_rate_radps, 1e-9);
+}
+
+TEST(ContactOptimizer, NonFiniteStateIsBadInputAndNoPlan) {
+  StraightPush s(0.3);
+  s.x0.vx_mps = std::numeric_limits<double>::quiet_NaN();
+  CHECK(opt.solve(s.x0, s.ref, plan) == PlanStatus::BadInput);
+  CHECK_FALSE(plan.valid);
+  s.x0.vx_mps = 0.3;
+  s.ref.at[4].y_m = std::numeric_limits<double>::infinity();
+  CHECK(opt.solve(s.x0, s.ref, plan) == PlanStatus::BadInput);
+  CHECK_FALSE(plan.valid);
+}
+
+TEST(ContactOptimizer, ReSolvingAlongThePushAllocatesNothing) {
+  StraightPush s(0.3);
+  s.x0.yaw_rad = 0.1;
+  CHECK(opt.solve(s.x0, s.ref, plan) == PlanStatus::Ok);
+  locopush::testing::HeapWindow window;
+  for (int i = 0; i < 300; ++i) {
+    // Move the box along its own plan: the warm-started, re-linearised problem every solve.
+    s.x0 = plan.predicted[1];
+    box_reference_from_path<N>(s.path, s.path.project(s.x0.x_m, s.x0.y_m), Stage1Qp::kDt, s.x0.yaw_rad, s.ref);
+    CHECK(opt.solve(s.x0, s.ref, plan) == PlanStatus::Ok);
+  }
+  UNSIGNED_LONGS_EQUAL(0, window.counts().allocations());
+}
+
+TEST(ContactOptimizer, LiteralThreeMillisecondVariantPlansTheSameWay) {
+  ContactOptimizer<Stage1Dt3msQp> fast;
+  ContactPlan<Stage1Dt3msQp::N> p3;
+  fast.configure(box, params);
+  StraightPush s(0.3, Stage1Dt3msQp::kDt);
+  s.x0.yaw_rad = 0.15;
+  CHECK(fast.solve(s.x0, s.ref, p3) == PlanStatus::Ok);
+  CHECK_TRUE(p3.d_m[0] > 0.0);
+}
