@@ -1,6 +1,6 @@
 # Controllers below and around the MPCs: gait, swing, leg control, MPC problem builders.
 add_library(locopush_control STATIC gait.cpp swing.cpp leg_control.cpp path.cpp
-  contact_optimizer.cpp)
+  contact_optimizer.cpp loco_mpc.cpp)
 target_include_directories(locopush_control PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(locopush_control PUBLIC locopush_model locopush_hal locopush_mpc Eigen3::Eigen)
 locopush_embedded_target(locopush_control)

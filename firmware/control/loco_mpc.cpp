@@ -1,0 +1,206 @@
+#include "firmware/control/loco_mpc.hpp"
+
+#include <cmath>
+
+#include <Eigen/Geometry>
+
+namespace locopush::control {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+using Vec13 = Eigen::Matrix<double, 13, 1>;
+using Mat13 = Eigen::Matrix<double, 13, 13>;
+using Mat13x12 = Eigen::Matrix<double, 13, 12>;
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+
+double unwrap_near(double angle, double near) {
+  return near + (angle - near) - 2.0 * kPi * std::floor((angle - near + kPi) / (2.0 * kPi));
+}
+
+Matrix3d rot_z(double yaw) {
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  Matrix3d r;
+  r << c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0;
+  return r;
+}
+
+Matrix3d skew(const Vector3d& v) {
+  Matrix3d m;
+  m << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+  return m;
+}
+
+bool finite(const Vector3d& v) { return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z()); }
+
+bool finite(const BoxPlanarState& s) {
+  return std::isfinite(s.yaw_rad) && std::isfinite(s.x_m) && std::isfinite(s.y_m) &&
+         std::isfinite(s.yaw_rate_radps) && std::isfinite(s.vx_mps) && std::isfinite(s.vy_mps);
+}
+
+template <int N>
+bool input_finite(const LocoMpcInput<N>& in) {
+  if (!finite(in.x0.rpy_rad) || !finite(in.x0.position_m) || !finite(in.x0.omega_world_radps) ||
+      !finite(in.x0.velocity_mps)) {
+    return false;
+  }
+  for (int i = 0; i < kNumLegs; ++i) {
+    if (!finite(in.foot_world_m[i]) || !finite(in.hip_offset_body_m[i])) return false;
+  }
+  for (int k = 0; k <= N; ++k) {
+    if (!finite(in.plan.box[k])) return false;
+  }
+  for (int k = 0; k < N; ++k) {
+    if (!std::isfinite(in.plan.f_c_N[k]) || !std::isfinite(in.plan.d_m[k])) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+Vector3d trunk_reference_position(const BoxPlanarState& box, double d_m, double box_depth_m,
+                                  const RobotParams& robot) {
+  const double c = std::cos(box.yaw_rad), s = std::sin(box.yaw_rad);
+  const double back = 0.5 * box_depth_m + robot.head_reach_m;
+  return {box.x_m - back * c - d_m * s, box.y_m - back * s + d_m * c, robot.stand_height_m};
+}
+
+template <class Qp>
+void LocoMpc<Qp>::configure(const RobotParams& robot, const BoxParams& box, const LocoMpcParams& params) {
+  robot_ = robot;
+  box_ = box;
+  params_ = params;
+  have_solution_ = false;
+}
+
+template <class Qp>
+void LocoMpc<Qp>::build(const Input& in, Output& out) {
+  static_assert(Qp::nx == 13 && Qp::nu == 12, "stage 2 is the 13-state SRBD with four feet");
+  auto& p = problem_;
+  const double dt = Qp::kDt;
+  const double m = robot_.mass_kg;
+  const double g = params_.gravity_mps2;
+  const double mu = params_.mu_foot;
+  const Matrix3d I_body = robot_.inertia_diag_kgm2.asDiagonal();
+
+  p.x0 << in.x0.rpy_rad, in.x0.position_m, in.x0.omega_world_radps, in.x0.velocity_mps, -g;
+
+  Vec13 q_diag;
+  q_diag << params_.q_roll_pitch, params_.q_roll_pitch, params_.q_yaw, params_.q_pxy, params_.q_pxy,
+      params_.q_pz, params_.q_omega, params_.q_omega, params_.q_omega_z, params_.q_vxy,
+      params_.q_vxy, params_.q_vz, 0.0;
+
+  // References: the trunk behind the planned contact point, yaw along the box.
+  double yaw_prev = in.x0.rpy_rad.z();
+  for (int k = 0; k <= N; ++k) {
+    const BoxPlanarState& b = in.plan.box[k];
+    const double d = in.plan.d_m[k < N ? k : N - 1];
+    const double yaw = unwrap_near(b.yaw_rad, yaw_prev);
+    yaw_prev = yaw;
+    BoxPlanarState b_unwrapped = b;
+    b_unwrapped.yaw_rad = yaw;
+    Vec13& r = out.reference[k];
+    r << 0.0, 0.0, yaw, trunk_reference_position(b_unwrapped, d, box_.depth_m, robot_), 0.0, 0.0,
+        b.yaw_rate_radps, b.vx_mps, b.vy_mps, 0.0, -g;
+  }
+
+  bool lifted[kNumLegs] = {false, false, false, false};
+  for (int k = 0; k < N; ++k) {
+    const Vec13& ref = out.reference[k];
+    const double yaw = ref(2);
+    const Vector3d p_ref = ref.segment<3>(3);
+    const Matrix3d Rz = rot_z(yaw);
+    const Matrix3d I_world_inv = (Rz * I_body * Rz.transpose()).inverse();
+
+    Mat13 Ac = Mat13::Zero();
+    Ac.block<3, 3>(0, 6) = Rz.transpose();
+    Ac.block<3, 3>(3, 9) = Matrix3d::Identity();
+    Ac(11, 12) = 1.0;
+    Mat13x12 Bc = Mat13x12::Zero();
+    Vec13 cc = Vec13::Zero();
+    const double box_yaw = in.plan.box[k].yaw_rad;
+    cc(9) = -(in.plan.f_c_N[k] / m) * std::cos(box_yaw);
+    cc(10) = -(in.plan.f_c_N[k] / m) * std::sin(box_yaw);
+
+    for (int i = 0; i < kNumLegs; ++i) {
+      const bool stance = in.contact[k][i];
+      if (!stance) lifted[i] = true;
+      for (int j = 0; j < 3; ++j) {
+        p.lbu[k][3 * i + j] = 0.0;
+        p.ubu[k][3 * i + j] = 0.0;
+      }
+      // Friction rows (row order per foot: fx - mu fz <= 0, fx + mu fz >= 0, same for fy).
+      p.D[k][Qp::d_index(4 * i + 0, 3 * i + 0)] = 1.0;
+      p.D[k][Qp::d_index(4 * i + 0, 3 * i + 2)] = -mu;
+      p.D[k][Qp::d_index(4 * i + 1, 3 * i + 0)] = 1.0;
+      p.D[k][Qp::d_index(4 * i + 1, 3 * i + 2)] = mu;
+      p.D[k][Qp::d_index(4 * i + 2, 3 * i + 1)] = 1.0;
+      p.D[k][Qp::d_index(4 * i + 2, 3 * i + 2)] = -mu;
+      p.D[k][Qp::d_index(4 * i + 3, 3 * i + 1)] = 1.0;
+      p.D[k][Qp::d_index(4 * i + 3, 3 * i + 2)] = mu;
+      for (int row = 4 * i; row < 4 * i + 4; ++row) {
+        const bool upper = (row % 2) == 0;
+        p.lb[k][row] = upper ? -mpc::kNoBound : 0.0;
+        p.ub[k][row] = upper ? 0.0 : mpc::kNoBound;
+      }
+      if (!stance) continue;
+
+      p.lbu[k][3 * i + 0] = -mpc::kNoBound;
+      p.ubu[k][3 * i + 0] = mpc::kNoBound;
+      p.lbu[k][3 * i + 1] = -mpc::kNoBound;
+      p.ubu[k][3 * i + 1] = mpc::kNoBound;
+      p.lbu[k][3 * i + 2] = params_.fz_min_N;
+      p.ubu[k][3 * i + 2] = params_.fz_max_N;
+      // Where this foot stands at step k: still where it is, or where it lands after a swing.
+      Vector3d foot = in.foot_world_m[i];
+      if (lifted[i]) {
+        foot = p_ref + Rz * in.hip_offset_body_m[i];
+        foot.z() = robot_.foot_ground_z_m;
+      }
+      Bc.block<3, 3>(6, 3 * i) = I_world_inv * skew(foot - p_ref);
+      Bc.block<3, 3>(9, 3 * i) = Matrix3d::Identity() / m;
+    }
+
+    const Mat13 A2 = Ac * Ac;  // A^3 = 0
+    p.A[k] = Mat13::Identity() + Ac * dt + A2 * (0.5 * dt * dt);
+    const Mat13 gamma = Mat13::Identity() * dt + Ac * (0.5 * dt * dt) + A2 * (dt * dt * dt / 6.0);
+    p.B[k] = gamma * Bc;
+    p.c[k] = gamma * cc;
+
+    p.Q[k] = q_diag;
+    p.q[k] = -q_diag.cwiseProduct(ref);
+    p.R[k].setConstant(params_.r_force);
+    p.r[k].setZero();
+  }
+  p.Q[N] = params_.terminal_factor * q_diag;
+  p.q[N] = -p.Q[N].cwiseProduct(out.reference[N]);
+}
+
+template <class Qp>
+LocoStatus LocoMpc<Qp>::solve(const Input& in, Output& out) {
+  out.valid = false;
+  if (!input_finite(in)) return LocoStatus::BadInput;
+  build(in, out);
+  mpc::QpOptions options;
+  options.warm_start = have_solution_ ? mpc::WarmStart::Warm : mpc::WarmStart::Cold;
+  options.shift_steps = params_.solve_period_s / Qp::kDt < 1.0 ? params_.solve_period_s / Qp::kDt : 1.0;
+  out.qp = Qp::solve(problem_, workspace_, options);
+  if (out.qp.status != mpc::QpStatus::Solved) {
+    have_solution_ = false;
+    return out.qp.status == mpc::QpStatus::BadInput ? LocoStatus::BadInput : LocoStatus::SolverFailed;
+  }
+  for (int k = 0; k <= N; ++k) out.predicted[k] = workspace_.state(k);
+  for (int k = 0; k < N; ++k) {
+    for (int i = 0; i < kNumLegs; ++i) out.grf_world_N[k][i] = workspace_.input(k).template segment<3>(3 * i);
+  }
+  out.valid = true;
+  have_solution_ = true;
+  return LocoStatus::Ok;
+}
+
+template class LocoMpc<Stage2Qp>;
+template class LocoMpc<Stage2Dt3msQp>;
+
+}  // namespace locopush::control

@@ -1,0 +1,120 @@
+// Stage 2, the loco-manipulation MPC: a convex single-rigid-body model of the robot (Di Carlo
+// et al. 2018) whose dynamics carry the box's predicted reaction and whose reference is the
+// contact point the box plan asks for (docs/model-notes.md).
+//
+//   x = [roll, pitch, yaw, p (3), omega_world (3), v (3), g],  u = [f_FR, f_FL, f_RR, f_RL]
+//   Theta' = Rz(yaw_k)^T omega,  p' = v,  omega' = I_W,k^-1 sum (r_i,k - p_ref,k) x f_i,
+//   v' = sum f_i / m + g e_z - (f_c,k / m) e1(psi_box,k),  g' = 0
+// with the world inertia rotated by the reference yaw, lever arms from the feet's planned
+// positions to the reference trunk position, and the reaction as a per-step affine term.
+// Exact ZOH: the continuous A satisfies A^3 = 0.
+// Constraints: friction pyramid |f_x|, |f_y| <= mu f_z and f_min <= f_z <= f_max on stance feet;
+// swing feet have their forces fixed to zero (the solver drops them from the Newton step).
+#pragma once
+
+#include <cstdint>
+
+#include <Eigen/Core>
+
+#include "firmware/control/contact_optimizer.hpp"
+#include "firmware/control/gait.hpp"
+#include "firmware/control/qp_stages.hpp"
+#include "mpc/qp_types.hpp"
+
+namespace locopush::control {
+
+struct RobotParams {
+  double mass_kg = 12.0;                                  ///< SRBD: legs lumped in
+  Eigen::Vector3d inertia_diag_kgm2{0.0168, 0.0565, 0.064};
+  double head_reach_m = 0.28;   ///< trunk origin to the contact point, along body x
+  double stand_height_m = 0.30;
+  double foot_ground_z_m = 0.02;  ///< foot-sphere centre on flat ground
+};
+
+/// The weights and limits of stage 2: a table a user may retune at run time.
+struct LocoMpcParams {
+  double mu_foot = 0.6;
+  double fz_min_N = 5.0;
+  double fz_max_N = 180.0;
+  double gravity_mps2 = 9.81;
+  double solve_period_s = 0.003;
+  // Diagonal Q: roll, pitch, yaw | px, py, pz | omega x, y, z | vx, vy, vz.
+  double q_roll_pitch = 30.0, q_yaw = 60.0;
+  double q_pxy = 400.0, q_pz = 150.0;
+  double q_omega = 1.0, q_omega_z = 2.0;
+  double q_vxy = 10.0, q_vz = 5.0;
+  double terminal_factor = 2.0;
+  double r_force = 3e-5;
+};
+
+/// What stage 2 follows: the box's predicted motion and the push the box plan needs, k = 0..N.
+template <int N>
+struct BoxPlanForRobot {
+  BoxPlanarState box[N + 1];
+  double f_c_N[N] = {};
+  double d_m[N] = {};
+};
+
+/// The SRBD state of stage 2.
+struct SrbdState {
+  Eigen::Vector3d rpy_rad = Eigen::Vector3d::Zero();
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d omega_world_radps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();
+};
+
+template <int N>
+struct LocoMpcInput {
+  SrbdState x0;
+  bool contact[N][kNumLegs] = {};
+  Eigen::Vector3d foot_world_m[kNumLegs];      ///< feet now (stance feet stay there)
+  Eigen::Vector3d hip_offset_body_m[kNumLegs]; ///< for footholds of feet that land later
+  BoxPlanForRobot<N> plan;
+};
+
+template <int N>
+struct LocoMpcOutput {
+  Eigen::Vector3d grf_world_N[N][kNumLegs];
+  Eigen::Matrix<double, 13, 1> predicted[N + 1];
+  Eigen::Matrix<double, 13, 1> reference[N + 1];
+  mpc::QpResult qp{};
+  bool valid = false;
+};
+
+enum class LocoStatus : std::uint8_t { Ok, SolverFailed, BadInput };
+
+/// The trunk reference that puts the head on the box's rear face at offset d:
+///   p_ref = p_box - (a/2 + head_reach) e1(psi) + d e2(psi), at stand height.
+Eigen::Vector3d trunk_reference_position(const BoxPlanarState& box, double d_m, double box_depth_m,
+                                         const RobotParams& robot);
+
+template <class Qp>
+class LocoMpc {
+ public:
+  static constexpr int N = Qp::N;
+  using Input = LocoMpcInput<N>;
+  using Output = LocoMpcOutput<N>;
+
+  void configure(const RobotParams& robot, const BoxParams& box, const LocoMpcParams& params);
+  const LocoMpcParams& params() const { return params_; }
+  void reset() { have_solution_ = false; }
+
+  LocoStatus solve(const Input& in, Output& out);
+
+  const typename Qp::Problem& problem() const { return problem_; }
+
+ private:
+  void build(const Input& in, Output& out);
+
+  RobotParams robot_{};
+  BoxParams box_{};
+  LocoMpcParams params_{};
+  typename Qp::Problem problem_{};
+  typename Qp::Workspace workspace_{};
+  bool have_solution_ = false;
+};
+
+extern template class LocoMpc<Stage2Qp>;
+extern template class LocoMpc<Stage2Dt3msQp>;
+
+}  // namespace locopush::control
