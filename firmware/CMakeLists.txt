@@ -3,3 +3,4 @@
 add_subdirectory(model)
 add_subdirectory(estimation)
 add_subdirectory(control)
+add_subdirectory(loop)

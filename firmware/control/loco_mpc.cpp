@@ -106,11 +106,25 @@ void LocoMpc<Qp>::build(const Input& in, Output& out) {
         b.yaw_rate_radps, b.vx_mps, b.vy_mps, 0.0, -g;
   }
 
+  // Velocities consistent with the reference positions (the box's motion plus the change of
+  // the contact offset), by differences along the horizon.
+  for (int k = 0; k < N; ++k) {
+    out.reference[k].template segment<3>(9) =
+        (out.reference[k + 1].template segment<3>(3) - out.reference[k].template segment<3>(3)) / dt;
+    out.reference[k](11) = 0.0;  // stand height is constant
+    out.reference[k](8) = (out.reference[k + 1](2) - out.reference[k](2)) / dt;
+  }
+  out.reference[N].template segment<4>(8) = out.reference[N - 1].template segment<4>(8);
+
   bool lifted[kNumLegs] = {false, false, false, false};
   for (int k = 0; k < N; ++k) {
     const Vec13& ref = out.reference[k];
     const double yaw = ref(2);
-    const Vector3d p_ref = ref.segment<3>(3);
+    const Vector3d p_ref = ref.template segment<3>(3);
+    // Lever arms about where the trunk will be: its measured position now, carried along with
+    // the reference's motion. (About the reference itself, a centimetre of tracking error
+    // times the weight on a foot is a roll torque error the trunk's small inertia amplifies.)
+    const Vector3d p_lin = in.x0.position_m + (p_ref - out.reference[0].template segment<3>(3));
     const Matrix3d Rz = rot_z(yaw);
     const Matrix3d I_world_inv = (Rz * I_body * Rz.transpose()).inverse();
 
@@ -156,10 +170,10 @@ void LocoMpc<Qp>::build(const Input& in, Output& out) {
       // Where this foot stands at step k: still where it is, or where it lands after a swing.
       Vector3d foot = in.foot_world_m[i];
       if (lifted[i]) {
-        foot = p_ref + Rz * in.hip_offset_body_m[i];
+        foot = p_lin + Rz * in.hip_offset_body_m[i];
         foot.z() = robot_.foot_ground_z_m;
       }
-      Bc.block<3, 3>(6, 3 * i) = I_world_inv * skew(foot - p_ref);
+      Bc.block<3, 3>(6, 3 * i) = I_world_inv * skew(foot - p_lin);
       Bc.block<3, 3>(9, 3 * i) = Matrix3d::Identity() / m;
     }
 

@@ -12,3 +12,10 @@ locopush_add_test(NAME test_plant
 # Real-time factor of the plant alone (not a test): plant_bench [simulated seconds]
 add_executable(plant_bench plant_bench.cpp)
 target_link_libraries(plant_bench PRIVATE locopush_plant)
+
+# The closed loop: firmware + simulated HAL + plant.
+add_library(locopush_closed_loop STATIC closed_loop.cpp)
+target_link_libraries(locopush_closed_loop PUBLIC locopush_plant locopush_firmware locopush_hal_sim)
+
+add_executable(sim_probe sim_probe.cpp)
+target_link_libraries(sim_probe PRIVATE locopush_closed_loop)

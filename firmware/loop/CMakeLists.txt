@@ -1,0 +1,5 @@
+# The scheduled loop: schedule table, executive, supervisor, log ring.
+add_library(locopush_firmware STATIC supervisor.cpp firmware.cpp)
+target_include_directories(locopush_firmware PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(locopush_firmware PUBLIC locopush_control locopush_estimation locopush_hal)
+locopush_embedded_target(locopush_firmware)

@@ -1,0 +1,114 @@
+// The mode machine and the fault reactions of SPEC section 5, as a pure class: it reads what
+// the estimators, the HAL and the controllers report this tick and decides the mode. The
+// executive does what the mode says; nothing else switches modes.
+//
+//   Boot -> WaitSensors -> StandUp -> Balance -> Push <-> Hold -> Approach -> Push
+//   any -> Damping (terminal)
+#pragma once
+
+#include <cstdint>
+
+#include "hal/types.hpp"
+
+namespace locopush::loop {
+
+enum class Mode : std::uint8_t { Boot, WaitSensors, StandUp, Balance, Push, Hold, Approach, Damping };
+inline constexpr int kModeCount = 8;
+const char* to_string(Mode m);
+
+/// Why the supervisor left a mode; each is counted.
+enum class Fault : std::uint8_t {
+  MocapStale,       ///< -> Hold; back after mocap_resume_us healthy
+  ContactLost,      ///< -> Hold, then Approach behind the box
+  SolverFailed,     ///< more than max_plan_fallbacks plans in a row -> Hold
+  Overruns,         ///< repeated deadline overruns -> Hold
+  MotorTimeout,     ///< a reply older than motor_timeout_us -> Damping
+  MotorFault,       ///< an actuator flagged an error -> Damping
+  BusOff,           ///< the bus reported a device error -> Damping
+  ImuStale,         ///< -> Damping
+  JointLimit,       ///< -> Damping
+  Tilt,             ///< -> Damping
+  NonFiniteOutput,  ///< a NaN/Inf computed for the motors -> Damping
+  Stop,             ///< the operator asked to stop -> Hold
+  PathDone,         ///< the box reached the end of the path -> Hold
+};
+inline constexpr int kFaultCount = 13;
+const char* to_string(Fault f);
+
+struct SupervisorParams {
+  hal::TimeUs mocap_resume_us = 100000;
+  hal::TimeUs motor_timeout_us = 2000;
+  hal::TimeUs imu_timeout_us = 5000;
+  double tilt_max_rad = 30.0 * 3.14159265358979323846 / 180.0;
+  int max_plan_fallbacks = 3;
+  int overrun_limit = 5;                  ///< overruns within overrun_window_ticks -> Hold
+  int overrun_window_ticks = 1000;
+  hal::TimeUs stand_up_us = 1500000;
+  hal::TimeUs balance_settle_us = 500000;
+  hal::TimeUs hold_before_approach_us = 300000;
+  hal::TimeUs contact_lost_after_us = 100000;
+  bool auto_push = true;                  ///< Balance -> Push without an operator command
+};
+
+/// What the supervisor sees each tick.
+struct SupervisorInput {
+  hal::TimeUs now_us = 0;
+  bool imu_valid = false;
+  hal::TimeUs imu_age_us = -1;
+  bool robot_mocap_valid = false;
+  bool box_mocap_valid = false;
+  bool mocap_stale = true;               ///< robot or box mocap older than the stale limit
+  bool motors_all_replied = false;       ///< every joint has replied at least once
+  hal::TimeUs oldest_motor_reply_us = -1;///< age of the oldest joint reply
+  bool motor_fault = false;
+  bool bus_error = false;
+  bool joints_within_limits = true;
+  double tilt_rad = 0.0;                 ///< angle between body z and world z
+  bool head_on_face = true;              ///< head touching the box's rear face, within it
+  bool plan_failed = false;              ///< this tick's MPC gave no plan
+  bool plan_ok = false;                  ///< this tick's MPC solved
+  bool overrun = false;                  ///< a task overran its budget this tick
+  bool output_nonfinite = false;
+  bool path_done = false;
+  bool stop_requested = false;
+};
+
+class Supervisor {
+ public:
+  void configure(const SupervisorParams& p) { params_ = p; }
+  const SupervisorParams& params() const { return params_; }
+
+  /// Decides this tick's mode.
+  Mode update(const SupervisorInput& in);
+
+  Mode mode() const { return mode_; }
+  hal::TimeUs mode_since_us() const { return mode_since_us_; }
+  /// Consecutive MPC failures: the executive shifts the previous plan while this is within
+  /// max_plan_fallbacks.
+  int plan_fallbacks() const { return plan_fallbacks_; }
+  Fault last_fault() const { return last_fault_; }
+  bool has_fault() const { return has_fault_; }
+  std::uint32_t fault_count(Fault f) const { return fault_counts_[static_cast<int>(f)]; }
+
+ private:
+  void enter(Mode m, hal::TimeUs now);
+  void fault(Fault f, Mode next, hal::TimeUs now);
+  bool damping_fault(const SupervisorInput& in);
+
+  SupervisorParams params_{};
+  Mode mode_ = Mode::Boot;
+  hal::TimeUs mode_since_us_ = 0;
+  Fault last_fault_ = Fault::Stop;
+  bool has_fault_ = false;
+  bool armed_ = false;  ///< motors and IMU have been seen: their timeouts count from now on
+  int plan_fallbacks_ = 0;
+  hal::TimeUs mocap_healthy_since_us_ = -1;
+  hal::TimeUs off_face_since_us_ = -1;
+  std::uint16_t overrun_ticks_[64] = {};  ///< ring of recent overrun times (tick numbers mod 2^16)
+  int overrun_head_ = 0;
+  std::uint32_t tick_ = 0;
+  Fault hold_reason_ = Fault::Stop;
+  std::uint32_t fault_counts_[kFaultCount] = {};
+};
+
+}  // namespace locopush::loop

@@ -1,0 +1,45 @@
+#include "test/sim/closed_loop.hpp"
+
+namespace locopush::sim {
+
+ClosedLoop::ClosedLoop(const ClosedLoopConfig& config)
+    : bus_(hal::a1_joint_limits()), limits_(hal::a1_joint_limits()) {
+  if (const char* e = sim::config_error(config.plant)) {
+    error_ = e;
+    return;
+  }
+  plant_ = std::make_unique<Plant>(config.plant);
+  plant_->reset();
+  firmware_ = std::make_unique<loop::DefaultFirmware>(bus_, imu_, mocap_, clock_);
+  const loop::ConfigStatus s = firmware_->configure(config.firmware, config.path);
+  if (s != loop::ConfigStatus::Ok) error_ = loop::to_string(s);
+  clock_.set(plant_->now_us());
+}
+
+void ClosedLoop::tick() {
+  const TimeUs t = clock_.now_us();
+  plant_->run_until(t);
+  hal::MotorStates states;
+  if (plant_->joint_states(states)) bus_.deliver(states, t);
+  hal::ImuSample sample;
+  if (plant_->imu(sample)) imu_.deliver(sample);
+  hal::MocapPose poses[8];
+  const int n = plant_->mocap(poses, 8);
+  for (int i = 0; i < n; ++i) mocap_.deliver(poses[i]);
+
+  firmware_->tick();
+
+  hal::MotorCommands commands;
+  if (bus_.latest_commands(commands)) {
+    if (!hal::commands_are_valid(commands, limits_)) ++invalid_command_ticks_;
+    plant_->set_motor_commands(commands);
+  }
+  if (!hal::commands_are_valid(firmware_->commands(), limits_)) ++invalid_command_ticks_;
+  clock_.set(t + static_cast<TimeUs>(loop::kTickUs));
+}
+
+void ClosedLoop::run_until(TimeUs t_us) {
+  while (clock_.now_us() < t_us) tick();
+}
+
+}  // namespace locopush::sim

@@ -1,0 +1,56 @@
+// The closed loop in simulation: the firmware, unchanged, on the simulated HAL backends, with
+// the plant on the other side. Per 1 ms tick: the plant runs up to the tick, its sensor frames
+// go into the backends' mailboxes, the firmware ticks once, and its motor commands go back to
+// the plant. Host code.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+
+#include "firmware/loop/firmware.hpp"
+#include "hal/sim/sim_backends.hpp"
+#include "test/sim/plant.hpp"
+
+namespace locopush::sim {
+
+struct ClosedLoopConfig {
+  PlantConfig plant{};
+  loop::FirmwareConfig firmware{};
+  control::Path path{};
+};
+
+class ClosedLoop {
+ public:
+  /// Builds everything (all allocation happens here). `config_error()` says whether it worked.
+  explicit ClosedLoop(const ClosedLoopConfig& config);
+
+  /// One 1 ms tick of the whole loop.
+  void tick();
+  /// Ticks until simulated time reaches t_us.
+  void run_until(TimeUs t_us);
+
+  TimeUs now_us() const { return clock_.now_us(); }
+  Plant& plant() { return *plant_; }
+  loop::DefaultFirmware& firmware() { return *firmware_; }
+  hal::sim::SimMotorBus& bus() { return bus_; }
+  hal::sim::SimImu& imu() { return imu_; }
+  hal::sim::SimMocap& mocap() { return mocap_; }
+  const char* config_error() const { return error_; }
+
+  /// Every command set the firmware sent was finite and within the A1's ranges.
+  bool all_commands_valid() const { return invalid_command_ticks_ == 0; }
+  std::uint32_t invalid_command_ticks() const { return invalid_command_ticks_; }
+
+ private:
+  hal::sim::ManualClock clock_;
+  hal::sim::SimMotorBus bus_;
+  hal::sim::SimImu imu_;
+  hal::sim::SimMocap mocap_;
+  std::unique_ptr<Plant> plant_;
+  std::unique_ptr<loop::DefaultFirmware> firmware_;
+  const char* error_ = nullptr;
+  hal::JointLimits limits_;
+  std::uint32_t invalid_command_ticks_ = 0;
+};
+
+}  // namespace locopush::sim
