@@ -22,13 +22,14 @@ bool finite_state(const BoxPlanarState& s) {
 
 template <int N>
 void box_reference_from_path(const Path& path, double s_ref_m, double dt_s, double yaw_near_rad,
-                             BoxReference<N>& ref) {
+                             BoxReference<N>& ref, double speed_now_mps, double accel_mps2) {
   double s = s_ref_m;
   double yaw_prev = yaw_near_rad;
   for (int k = 0; k <= N; ++k) {
     const PathPoint pt = path.at(s);
     const bool at_end = s >= path.length();
-    const double speed = at_end ? 0.0 : pt.speed_mps;
+    double speed = at_end ? 0.0 : pt.speed_mps;
+    if (speed_now_mps >= 0.0) speed = std::min(speed, speed_now_mps + accel_mps2 * k * dt_s);
     BoxPlanarState& r = ref.at[k];
     r.x_m = pt.x_m;
     r.y_m = pt.y_m;
@@ -182,7 +183,7 @@ PlanStatus ContactOptimizer<Qp>::solve(const BoxPlanarState& x0, const Reference
 }
 
 template void box_reference_from_path<Stage1Qp::N>(const Path&, double, double, double,
-                                                   BoxReference<Stage1Qp::N>&);
+                                                   BoxReference<Stage1Qp::N>&, double, double);
 template class ContactOptimizer<Stage1Qp>;
 template class ContactOptimizer<Stage1Dt3msQp>;
 

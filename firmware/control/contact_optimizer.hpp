@@ -61,10 +61,13 @@ struct BoxReference {
 
 /// Fills a reference from the path: positions along the path at its speed, starting at arc
 /// length s_ref_m; heading the path tangent, unwrapped to stay within pi of `yaw_near_rad`;
-/// velocities and yaw rate consistent with them.
+/// velocities and yaw rate consistent with them. With speed_now_mps >= 0 the speed along the
+/// horizon is also capped at speed_now_mps + accel_mps2 * t, so a start or a step in the
+/// path's speed is a ramp the box can follow.
 template <int N>
 void box_reference_from_path(const Path& path, double s_ref_m, double dt_s, double yaw_near_rad,
-                             BoxReference<N>& ref);
+                             BoxReference<N>& ref, double speed_now_mps = -1.0,
+                             double accel_mps2 = 0.0);
 
 enum class PlanStatus : std::uint8_t { Ok, SolverFailed, BadInput };
 

@@ -273,9 +273,14 @@ void Firmware<S1, S2>::stage1() {
   const Mode m = supervisor_.mode();
   if (m == Mode::Push && box_.valid) {
     const double s_box = path_.project(box_.x_m, box_.y_m);
-    s_ref_ = control::advance_reference(path_, s_ref_, s_box, config_.stage1.solve_period_s,
-                                        config_.max_reference_lead_m);
-    control::box_reference_from_path<N1>(path_, s_ref_, S1::kDt, box_.yaw_rad, reference_);
+    const double period = config_.stage1.solve_period_s;
+    const double target_speed = s_ref_ < path_.length() ? path_.at(s_ref_).speed_mps : 0.0;
+    const double dv = config_.reference_accel_mps2 * period;
+    ref_speed_ = std::clamp(target_speed, ref_speed_ - dv, ref_speed_ + dv);
+    const double s_next = std::min(s_ref_ + ref_speed_ * period, s_box + config_.max_reference_lead_m);
+    s_ref_ = std::min(std::max(s_next, s_ref_), path_.length());
+    control::box_reference_from_path<N1>(path_, s_ref_, S1::kDt, box_.yaw_rad, reference_, ref_speed_,
+                                         config_.reference_accel_mps2);
     stage1_ran_ = true;
     if (config_.controller != ControllerKind::Hmpc) {
       baseline_plan(config_.controller == ControllerKind::Heuristic);
@@ -302,6 +307,7 @@ void Firmware<S1, S2>::stage1() {
       }
       have_robot_plan_ = true;
       plan_ok_ = true;
+      ++counters_.stage1_solves;
     } else {
       ++counters_.stage1_failures;
       plan_failed_ = true;
@@ -343,7 +349,7 @@ void Firmware<S1, S2>::stage2() {
   }
   if (st == control::LocoStatus::Ok) {
     for (int leg = 0; leg < kNumLegs; ++leg) grf_[leg] = out2_.grf_world_N[0][leg];
-    if (!plan_failed_) plan_ok_ = true;
+    ++counters_.stage2_solves;
   } else {
     ++counters_.stage2_failures;
     plan_failed_ = true;  // the forces of the last solve stay in force
@@ -370,6 +376,7 @@ void Firmware<S1, S2>::leg_control() {
       gait_.request(control::GaitType::Trot);
       if (last_mode_ != Mode::Push && last_mode_ != Mode::Approach && box_.valid) {
         s_ref_ = std::max(s_ref_, path_.project(box_.x_m, box_.y_m));
+        ref_speed_ = 0.0;  // every push starts from rest
       }
     }
     if (m == Mode::Push) stage1_.reset();

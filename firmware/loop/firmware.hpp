@@ -54,6 +54,7 @@ struct FirmwareConfig {
   double stand_kp = 60.0, stand_kd = 3.0;  ///< joint PD while standing up
   double head_face_tolerance_m = 0.05;     ///< head this far off the face still counts as on it
   double approach_speed_mps = 0.2;         ///< walking to the box in Approach
+  double reference_accel_mps2 = 0.4;       ///< the push reference ramps its speed at most this fast
   double approach_yaw_rate_radps = 0.5;
 };
 
@@ -65,6 +66,8 @@ struct FirmwareCounters {
   std::uint32_t imu_rejected = 0;
   std::uint32_t mocap_rejected = 0;
   std::uint32_t motor_states_rejected = 0;  ///< non-finite joint readings
+  std::uint32_t stage1_solves = 0;         ///< plans stage 1 solved
+  std::uint32_t stage2_solves = 0;         ///< force sets stage 2 solved
   std::uint32_t stage1_failures = 0;
   std::uint32_t stage2_failures = 0;
   std::uint32_t plan_fallbacks = 0;         ///< previous plan shifted instead of a new one
@@ -155,6 +158,7 @@ class Firmware {
   Eigen::Vector3d grf_[kNumLegs];
   hal::MotorCommands commands_{};
   double s_ref_ = 0.0;
+  double ref_speed_ = 0.0;  ///< speed of the push reference now (ramped)
   double lateral_offset_m_ = 0.0;  ///< heuristic baseline's accumulated sideways shift
   bool head_on_face_ = false;
   bool stage1_ran_ = false, stage2_ran_ = false;

@@ -1,0 +1,165 @@
+// The whole firmware in closed loop with the plant, through the simulated HAL: start-up,
+// fault reactions and the heap. (Pushing performance is measured by the scenario runs, not
+// asserted here.)
+#include "test/sim/closed_loop.hpp"
+
+#include "alloc_counter.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+#include <cmath>
+#include <memory>
+
+using namespace locopush;
+using loop::Fault;
+using loop::Mode;
+
+namespace {
+
+constexpr hal::TimeUs kSecond = 1000000;
+
+// A straight path ahead of the box; `gap_m` between the head and the box at the start.
+sim::ClosedLoopConfig straight_config(double gap_m, double speed_mps) {
+  sim::ClosedLoopConfig c;
+  c.plant.initial.box_gap_m = gap_m;
+  const double box_x = 0.25 + 0.03 + gap_m + 0.2;  // head offset + radius + gap + half depth
+  const control::Waypoint w[2] = {{box_x, 0.0, speed_mps}, {box_x + 5.0, 0.0, 0.0}};
+  c.path.set(w, 2);
+  // Real CPU time is measured on a shared machine: overruns must not decide these outcomes.
+  c.firmware.supervisor.overrun_limit = 64;
+  c.firmware.supervisor.overrun_window_ticks = 1;
+  return c;
+}
+
+void drain(sim::ClosedLoop& loop) {
+  loop::LogRow row;
+  while (loop.firmware().log().pop(row)) {
+  }
+}
+
+void advance(sim::ClosedLoop& loop, hal::TimeUs until) {
+  while (loop.now_us() < until) {
+    loop.tick();
+    if (loop.firmware().ticks() % 256 == 0) drain(loop);
+  }
+}
+
+}  // namespace
+
+TEST_GROUP(ClosedLoop) {
+  std::unique_ptr<sim::ClosedLoop> loop;
+  void start(const sim::ClosedLoopConfig& c) {
+    loop = std::make_unique<sim::ClosedLoop>(c);
+    CHECK_TRUE(loop->config_error() == nullptr);
+  }
+};
+
+TEST(ClosedLoop, StandsUpAndBalancesAfterTheSensorsReport) {
+  start(straight_config(1.0, 0.0));
+  advance(*loop, 100000);
+  CHECK(loop->firmware().mode() == Mode::StandUp);
+  advance(*loop, 1900000);
+  CHECK(loop->firmware().mode() == Mode::Balance);
+  const auto& t = loop->plant().truth();
+  DOUBLES_EQUAL(0.30, t.trunk.position_w.z(), 0.02);
+  CHECK_FALSE(t.fell);
+  CHECK_TRUE(loop->all_commands_valid());
+}
+
+TEST(ClosedLoop, WalksToAFarBoxAndStartsPushingWhenTheHeadTouches) {
+  start(straight_config(0.5, 0.0));
+  advance(*loop, 2100000);
+  CHECK(loop->firmware().mode() == Mode::Approach);
+  bool pushed = false;
+  while (loop->now_us() < 7 * kSecond && !pushed) {
+    advance(*loop, loop->now_us() + 10000);
+    pushed = loop->firmware().mode() == Mode::Push;
+  }
+  CHECK_TRUE(pushed);
+  CHECK_TRUE(loop->plant().truth().head.active || loop->firmware().head_on_face());
+  CHECK_FALSE(loop->plant().truth().fell);
+}
+
+TEST(ClosedLoop, MocapBlackoutHoldsThenResumes) {
+  sim::ClosedLoopConfig c = straight_config(1.0, 0.0);
+  c.plant.mocap.blackout_from_us = 3 * kSecond;
+  c.plant.mocap.blackout_until_us = 3 * kSecond + 200000;
+  start(c);
+  advance(*loop, 3 * kSecond);
+  CHECK(loop->firmware().mode() == Mode::Approach);
+  advance(*loop, 3 * kSecond + 150000);
+  CHECK(loop->firmware().mode() == Mode::Hold);
+  CHECK_EQUAL(1u, loop->firmware().supervisor().fault_count(Fault::MocapStale));
+  // Samples come back at 3.2 s (+ latency); 100 ms of healthy mocap later the walk resumes.
+  advance(*loop, 3 * kSecond + 450000);
+  CHECK(loop->firmware().mode() == Mode::Approach || loop->firmware().mode() == Mode::Push);
+  CHECK_FALSE(loop->plant().truth().fell);
+}
+
+TEST(ClosedLoop, ANaNInTheImuIsRejectedAndCounted) {
+  sim::ClosedLoopConfig c = straight_config(1.0, 0.0);
+  c.plant.imu.nan_at_us = 2500000;
+  start(c);
+  advance(*loop, 3 * kSecond);
+  CHECK_EQUAL(1u, loop->firmware().counters().imu_rejected);
+  CHECK(loop->firmware().mode() != Mode::Damping);
+  CHECK_TRUE(loop->all_commands_valid());
+}
+
+TEST(ClosedLoop, MissingMotorRepliesForMoreThanTwoMillisecondsDamp) {
+  start(straight_config(1.0, 0.0));
+  advance(*loop, 2 * kSecond);
+  CHECK(loop->firmware().mode() == Mode::Balance || loop->firmware().mode() == Mode::Approach);
+  loop->bus().drop_replies(7, loop->now_us() + 10000);  // the RR thigh goes silent
+  advance(*loop, loop->now_us() + 2000);
+  CHECK(loop->firmware().mode() != Mode::Damping);  // 2 ms is still within the limit
+  advance(*loop, loop->now_us() + 3000);
+  CHECK(loop->firmware().mode() == Mode::Damping);
+  CHECK_EQUAL(1u, loop->firmware().supervisor().fault_count(Fault::MotorTimeout));
+  for (const hal::JointCommand& j : loop->firmware().commands().joint) {
+    DOUBLES_EQUAL(0.0, j.kp, 0.0);
+    DOUBLES_EQUAL(0.0, j.tau_ff, 0.0);
+  }
+}
+
+TEST(ClosedLoop, BusOffDamps) {
+  start(straight_config(1.0, 0.0));
+  advance(*loop, 2 * kSecond);
+  loop->bus().set_bus_off(true);
+  advance(*loop, loop->now_us() + 5000);
+  CHECK(loop->firmware().mode() == Mode::Damping);
+  CHECK_EQUAL(1u, loop->firmware().supervisor().fault_count(Fault::BusOff));
+}
+
+TEST(ClosedLoop, AMotorErrorFlagDamps) {
+  start(straight_config(1.0, 0.0));
+  advance(*loop, 2 * kSecond);
+  loop->bus().set_motor_fault(4, true);
+  advance(*loop, loop->now_us() + 5000);
+  CHECK(loop->firmware().mode() == Mode::Damping);
+  CHECK_EQUAL(1u, loop->firmware().supervisor().fault_count(Fault::MotorFault));
+}
+
+TEST(ClosedLoop, ForcedSolverFailuresFallBackThreeTimesThenHold) {
+  start(straight_config(0.0, 0.2));
+  advance(*loop, 2100000);
+  CHECK(loop->firmware().mode() == Mode::Push);
+  loop->firmware().inject_solver_failures(3);
+  advance(*loop, loop->now_us() + 30000);
+  CHECK(loop->firmware().mode() == Mode::Push);  // three shifted plans are allowed
+  CHECK_EQUAL(3u, loop->firmware().counters().plan_fallbacks);
+  loop->firmware().inject_solver_failures(4);
+  advance(*loop, loop->now_us() + 30000);
+  CHECK(loop->firmware().mode() == Mode::Hold);
+  CHECK_EQUAL(1u, loop->firmware().supervisor().fault_count(Fault::SolverFailed));
+}
+
+TEST(ClosedLoop, TenThousandTicksOfTheWholeStackAllocateNothing) {
+  start(straight_config(0.3, 0.2));
+  advance(*loop, 1000000);  // initialisation and the first solves
+  locopush::testing::HeapWindow window;
+  advance(*loop, 11 * kSecond);  // 10,000 ticks: stand-up, balance, approach, push
+  const auto counts = window.counts();
+  UNSIGNED_LONGS_EQUAL(0, counts.allocations());
+  CHECK_TRUE(loop->firmware().stats(loop::TaskId::Stage2).runs > 3000);
+}
