@@ -2,3 +2,4 @@
 add_subdirectory(model)
 add_subdirectory(estimation)
 add_subdirectory(control)
+add_subdirectory(loop)

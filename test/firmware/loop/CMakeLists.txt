@@ -1,0 +1,1 @@
+locopush_add_test(NAME test_supervisor SOURCES test_supervisor.cpp LIBS locopush_firmware)

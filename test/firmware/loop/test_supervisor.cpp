@@ -1,0 +1,221 @@
+#include "firmware/loop/log_ring.hpp"
+#include "firmware/loop/schedule.hpp"
+#include "firmware/loop/supervisor.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace locopush::loop;
+using locopush::hal::TimeUs;
+
+namespace {
+
+// Every sensor healthy, the head on the box: the inputs of a robot that may push.
+SupervisorInput healthy(TimeUs now) {
+  SupervisorInput in;
+  in.now_us = now;
+  in.imu_valid = true;
+  in.imu_age_us = 0;
+  in.robot_mocap_valid = true;
+  in.box_mocap_valid = true;
+  in.mocap_stale = false;
+  in.motors_all_replied = true;
+  in.oldest_motor_reply_us = 0;
+  in.head_on_face = true;
+  in.plan_ok = true;
+  return in;
+}
+
+}  // namespace
+
+TEST_GROUP(Supervisor) {
+  Supervisor sup;
+  TimeUs now = 0;
+  Mode step(SupervisorInput in) {
+    now += 1000;
+    in.now_us = now;
+    return sup.update(in);
+  }
+  Mode run_healthy(TimeUs for_us) {
+    const TimeUs end = now + for_us;
+    Mode m = sup.mode();
+    while (now < end) m = step(healthy(now));
+    return m;
+  }
+  void reach_push() {
+    run_healthy(3000000);
+    CHECK(sup.mode() == Mode::Push);
+  }
+};
+
+TEST(Supervisor, WaitsForEverySensorBeforeStandingUp) {
+  SupervisorInput in = healthy(0);
+  in.box_mocap_valid = false;
+  for (int i = 0; i < 100; ++i) step(in);
+  CHECK(sup.mode() == Mode::WaitSensors);
+  CHECK(step(healthy(0)) == Mode::StandUp);
+}
+
+TEST(Supervisor, StandsUpBalancesThenPushes) {
+  step(healthy(0));
+  step(healthy(0));
+  CHECK(sup.mode() == Mode::StandUp);
+  run_healthy(sup.params().stand_up_us);
+  CHECK(sup.mode() == Mode::Balance);
+  run_healthy(sup.params().balance_settle_us + 1000);
+  CHECK(sup.mode() == Mode::Push);
+}
+
+TEST(Supervisor, StaleMocapHoldsAndResumesAfterAHundredHealthyMilliseconds) {
+  reach_push();
+  SupervisorInput stale = healthy(0);
+  stale.mocap_stale = true;
+  CHECK(step(stale) == Mode::Hold);
+  for (int i = 0; i < 200; ++i) step(stale);
+  CHECK(sup.mode() == Mode::Hold);
+  run_healthy(99000);
+  CHECK(sup.mode() == Mode::Hold);
+  run_healthy(2000);
+  CHECK(sup.mode() == Mode::Push);
+  CHECK_EQUAL(1u, sup.fault_count(Fault::MocapStale));
+}
+
+TEST(Supervisor, LostContactHoldsThenReapproaches) {
+  reach_push();
+  SupervisorInput off = healthy(0);
+  off.head_on_face = false;
+  for (int i = 0; i < 99; ++i) step(off);
+  CHECK(sup.mode() == Mode::Push);  // a brief loss is tolerated
+  for (int i = 0; i < 2; ++i) step(off);
+  CHECK(sup.mode() == Mode::Hold);
+  for (int i = 0; i < 301; ++i) step(off);
+  CHECK(sup.mode() == Mode::Approach);
+  CHECK(step(healthy(0)) == Mode::Push);
+}
+
+TEST(Supervisor, ThreeFailedPlansAreToleratedTheFourthHolds) {
+  reach_push();
+  SupervisorInput fail = healthy(0);
+  fail.plan_ok = false;
+  fail.plan_failed = true;
+  for (int i = 0; i < 3; ++i) CHECK(step(fail) == Mode::Push);
+  CHECK_EQUAL(3, sup.plan_fallbacks());
+  CHECK(step(fail) == Mode::Hold);
+  CHECK_EQUAL(1u, sup.fault_count(Fault::SolverFailed));
+}
+
+TEST(Supervisor, ASolvedPlanResetsTheFallbackCount) {
+  reach_push();
+  SupervisorInput fail = healthy(0);
+  fail.plan_ok = false;
+  fail.plan_failed = true;
+  for (int i = 0; i < 3; ++i) step(fail);
+  step(healthy(0));
+  for (int i = 0; i < 3; ++i) CHECK(step(fail) == Mode::Push);
+}
+
+TEST(Supervisor, RepeatedOverrunsHold) {
+  reach_push();
+  SupervisorInput late = healthy(0);
+  late.overrun = true;
+  for (int i = 0; i < sup.params().overrun_limit - 1; ++i) {
+    CHECK(step(late) == Mode::Push);
+    run_healthy(50000);
+  }
+  CHECK(step(late) == Mode::Hold);
+  CHECK_EQUAL(1u, sup.fault_count(Fault::Overruns));
+}
+
+TEST(Supervisor, SparseOverrunsDoNotHold) {
+  reach_push();
+  SupervisorInput late = healthy(0);
+  late.overrun = true;
+  for (int i = 0; i < 20; ++i) {
+    CHECK(step(late) == Mode::Push);
+    run_healthy(400000);  // one every 0.4 s: fewer than 5 per second
+  }
+}
+
+TEST(Supervisor, HardwareFaultsDampForGood) {
+  struct Case {
+    Fault fault;
+    void (*spoil)(SupervisorInput&);
+  };
+  const Case cases[] = {
+      {Fault::MotorTimeout, [](SupervisorInput& in) { in.oldest_motor_reply_us = 2001; }},
+      {Fault::MotorFault, [](SupervisorInput& in) { in.motor_fault = true; }},
+      {Fault::BusOff, [](SupervisorInput& in) { in.bus_error = true; }},
+      {Fault::ImuStale, [](SupervisorInput& in) { in.imu_age_us = 6000; }},
+      {Fault::JointLimit, [](SupervisorInput& in) { in.joints_within_limits = false; }},
+      {Fault::Tilt, [](SupervisorInput& in) { in.tilt_rad = 0.55; }},
+      {Fault::NonFiniteOutput, [](SupervisorInput& in) { in.output_nonfinite = true; }},
+  };
+  for (const Case& c : cases) {
+    sup = Supervisor{};
+    now = 0;
+    reach_push();
+    SupervisorInput bad = healthy(0);
+    c.spoil(bad);
+    CHECK(step(bad) == Mode::Damping);
+    CHECK_EQUAL(1u, sup.fault_count(c.fault));
+    CHECK(run_healthy(1000000) == Mode::Damping);  // terminal
+  }
+}
+
+TEST(Supervisor, MotorRepliesJustInsideTheLimitAreFine) {
+  reach_push();
+  SupervisorInput in = healthy(0);
+  in.oldest_motor_reply_us = 2000;
+  in.tilt_rad = 0.5;  // 28.6 degrees
+  CHECK(step(in) == Mode::Push);
+}
+
+TEST(Supervisor, StopAndPathEndHoldUntilTheOperatorActs) {
+  reach_push();
+  SupervisorInput done = healthy(0);
+  done.path_done = true;
+  CHECK(step(done) == Mode::Hold);
+  CHECK(run_healthy(2000000) == Mode::Hold);
+  CHECK_EQUAL(1u, sup.fault_count(Fault::PathDone));
+}
+
+TEST_GROUP(Schedule){};
+
+TEST(Schedule, EveryMinorFrameFitsItsMillisecond) {
+  for (std::uint32_t f = 0; f < kHyperperiodTicks; ++f) CHECK_TRUE(frame_budget_us(f) <= kTickUs);
+}
+
+TEST(Schedule, TheMpcStagesRunEveryThirdTickInSuccessiveFrames) {
+  int stage1_ticks = 0, stage2_ticks = 0;
+  for (std::uint32_t t = 0; t < 300; ++t) {
+    const bool s1 = runs_in(task_spec(TaskId::Stage1), t);
+    const bool s2 = runs_in(task_spec(TaskId::Stage2), t);
+    CHECK_FALSE(s1 && s2);
+    if (s2) CHECK_TRUE(runs_in(task_spec(TaskId::Stage1), t - 1));
+    stage1_ticks += s1;
+    stage2_ticks += s2;
+  }
+  LONGS_EQUAL(100, stage1_ticks);
+  LONGS_EQUAL(100, stage2_ticks);
+  for (TaskId id : {TaskId::ReadInputs, TaskId::Estimate, TaskId::LegControl, TaskId::WriteMotors,
+                    TaskId::Safety, TaskId::Log}) {
+    for (std::uint32_t t = 0; t < 3; ++t) CHECK_TRUE(runs_in(task_spec(id), t));
+  }
+}
+
+TEST_GROUP(LogRing){};
+
+TEST(LogRing, KeepsOrderDropsWhenFullAndCounts) {
+  static LogRing<8> ring;
+  for (int i = 0; i < 10; ++i) {
+    LogRow r;
+    r.t_us = i;
+    CHECK_EQUAL(i < 8, ring.push(r));
+  }
+  LONGS_EQUAL(2, ring.dropped());
+  LogRow r;
+  for (int i = 0; i < 8; ++i) {
+    CHECK_TRUE(ring.pop(r));
+    LONGS_EQUAL(i, r.t_us);
+  }
+  CHECK_FALSE(ring.pop(r));
+}
