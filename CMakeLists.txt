@@ -17,6 +17,7 @@ endif()
 
 option(LOCOPUSH_BUILD_TESTS "Build the CppUTest suites" ON)
 option(LOCOPUSH_SANITIZE "Build everything with AddressSanitizer and UBSan" OFF)
+option(LOCOPUSH_FUZZ "Build the libFuzzer targets in test/fuzz (clang only)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
@@ -34,4 +35,8 @@ add_subdirectory(firmware)
 if(LOCOPUSH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(test)
+endif()
+
+if(LOCOPUSH_FUZZ)
+  add_subdirectory(test/fuzz)
 endif()

@@ -1,8 +1,10 @@
 # Build rules shared by every locopush target. Included from the top-level CMakeLists.txt.
 
 if(LOCOPUSH_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+  # vptr checks need RTTI, which the firmware libraries are built without.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=vptr -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize=vptr)
 endif()
 
 # Flags for code that runs on the robot: firmware/, hal/, mpc/ and generated solvers.

@@ -1,0 +1,27 @@
+# Reference QP solver, random OCP generators and the OCP text dump format (host/test code:
+# the standard library and dynamic Eigen are fine here). Users include
+# "test/mpc/reference/<header>.hpp".
+add_library(locopush_qp_reference STATIC
+  ocp_problem.cpp
+  reference_qp.cpp
+  random_ocp.cpp
+  ocp_text.cpp)
+target_include_directories(locopush_qp_reference PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(locopush_qp_reference PUBLIC Eigen3::Eigen)
+target_compile_options(locopush_qp_reference PRIVATE -Wall -Wextra -Wshadow)
+
+locopush_add_test(NAME test_qp_reference
+  SOURCES test_reference_qp.cpp
+  LIBS locopush_qp_reference
+  LABELS unit)
+
+# The dense reference solver is only a test oracle, but suites run it thousands of times, so
+# it stays optimised in Debug builds (assertions stay on: NDEBUG is not defined there).
+# Caveat: Eigen's heavy kernels (GEMM/GEMV, factorisations) are templates; in a static link
+# the linker keeps the first copy it meets, which is the one in the test's own objects. A
+# consumer compiled at -O0 that uses dynamic Eigen products therefore slows the reference
+# ~25x. Consumers that solve many reference problems in Debug builds should compile with the
+# same option (as test_qp_reference does below).
+set(LOCOPUSH_REFERENCE_DEBUG_OPT $<$<CONFIG:Debug>:-O2>)
+target_compile_options(locopush_qp_reference PRIVATE ${LOCOPUSH_REFERENCE_DEBUG_OPT})
+target_compile_options(test_qp_reference PRIVATE ${LOCOPUSH_REFERENCE_DEBUG_OPT})
