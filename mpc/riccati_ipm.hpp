@@ -1,0 +1,917 @@
+// Primal-dual interior-point method for OCP QPs with a Riccati-recursion Newton step.
+//
+// This is the hand-written algorithm core behind every generated solver. It is a class
+// template over a structure type `St` that the generator writes per stage (codegen/): the
+// dimensions, the inequality sides that may exist, tolerances, the problem-data struct and
+// small kernels specialised to the declared structure (diagonal weights, zero cross terms,
+// the sparsity of the polytopic rows). docs/solver.md explains the method and the reasons.
+//
+// Memory: everything lives in the object; its size is a compile-time constant. No heap, no
+// recursion, every loop bounded by a compile-time size or the iteration cap.
+//
+// Problem (k = 0..N-1, plus the terminal step N):
+//   min  sum_k 1/2 x'Q x + x'S u + 1/2 u'R u + q'x + r'u  +  1/2 x_N'Q_N x_N + q_N'x_N
+//   s.t. x_0 = x0,  x_{k+1} = A x_k + B u_k + c_k,
+//        lb <= C x_k + D u_k <= ub,  lbu <= u_k <= ubu,  lb_N <= C_N x_N <= ub_N.
+// Inputs with lbu == ubu are fixed: they are removed from the Newton step at that stage (the
+// Riccati recursion runs on the m_k <= nu free inputs), and rows that only see fixed inputs
+// become constants that are checked once and dropped.
+#pragma once
+
+#include "mpc/qp_types.hpp"
+#include "mpc/small_blas.hpp"
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <utility>
+
+namespace locopush::mpc::core {
+
+/// True when `v` (already known finite) bounds its side.
+constexpr bool is_bound(double v) { return v < kNoBound && v > -kNoBound; }
+
+constexpr double max_of(double a, double b) { return a > b ? a : b; }
+constexpr double min_of(double a, double b) { return a < b ? a : b; }
+
+/// True when every one of the n values is finite. Looks only at the bits (an exponent field
+/// of all ones is Inf or NaN), so it raises no floating-point flag and vectorises.
+inline bool all_finite(const double* v, int n) {
+  std::uint64_t bad = 0;
+  for (int i = 0; i < n; ++i) {
+    std::uint64_t bits;
+    std::memcpy(&bits, v + i, sizeof bits);
+    bad |= (((bits >> 52) & 0x7FFu) + 1u) >> 11;  // 1 exactly when the exponent is 0x7FF
+  }
+  return bad == 0;
+}
+
+template <class Derived>
+bool all_finite(const Eigen::PlainObjectBase<Derived>& m) {
+  return all_finite(m.data(), static_cast<int>(m.size()));
+}
+
+/// Phases of a solve, for the benchmark's optional time breakdown. A program built with
+/// LOCOPUSH_QP_PROFILE defined provides profile_phase() and is told when each phase starts;
+/// in every other build the calls compile to nothing.
+enum class Phase : std::uint8_t { Setup, Residuals, Factorisation, BackSubstitution, StepLength };
+constexpr int kPhaseCount = 5;
+
+#ifdef LOCOPUSH_QP_PROFILE
+void profile_phase(Phase phase);
+#else
+inline void profile_phase(Phase) {}
+#endif
+
+template <class St>
+class RiccatiIpm {
+ public:
+  static constexpr int N = St::N;
+  static constexpr int NX = St::nx;
+  static constexpr int NU = St::nu;
+  static constexpr int NC = St::nc;
+  static constexpr int NCN = St::nc_N;
+  static constexpr int NS = St::kNumSides;    ///< inequality sides per step k < N
+  static constexpr int NSN = St::kNumSidesN;  ///< inequality sides on the terminal state
+  static constexpr int kSideStore = NS > 0 ? NS : 1;
+  static constexpr int kSideStoreN = NSN > 0 ? NSN : 1;
+  static constexpr int kRowStore = (NC > NCN ? NC : NCN) > 0 ? (NC > NCN ? NC : NCN) : 1;
+  static constexpr int kExtRows = NC + NU;  ///< polytopic rows, then one row per input
+  static constexpr int kExtStore = (kExtRows > NCN ? kExtRows : NCN) > 0
+                                       ? (kExtRows > NCN ? kExtRows : NCN)
+                                       : 1;
+  static_assert(N >= 1 && NX >= 1 && NU >= 1, "empty dimensions");
+  static_assert(NU <= 127, "free-input indices are stored as int8");
+
+  using Problem = typename St::Problem;
+  using VecX = Eigen::Matrix<double, NX, 1>;
+  using VecU = Eigen::Matrix<double, NU, 1>;
+  using MatXX = Eigen::Matrix<double, NX, NX>;
+  using MatXU = Eigen::Matrix<double, NX, NU>;
+  using MatUU = Eigen::Matrix<double, NU, NU, (NU == 1 ? Eigen::ColMajor : Eigen::RowMajor)>;
+
+  /// Solves `p`. With a warm start, the previous solution held in this object is the
+  /// starting point (after a failed or rejected solve the next one starts cold).
+  QpResult solve(const Problem& p, const QpOptions& options);
+
+  const VecX& state(int k) const { return x_[k]; }  ///< x_k, k = 0..N
+  const VecU& input(int k) const { return u_[k]; }  ///< u_k, k = 0..N-1 (fixed inputs included)
+  int free_inputs(int k) const { return m_[k]; }    ///< m_k of the last solve
+
+ private:
+  enum class Rhs : std::uint8_t { Affine, Corrector };
+
+  struct Measures {
+    double stationarity = 0.0;
+    double primal = 0.0;
+    double mu = 0.0;
+    double gradient_scale = 0.0;  ///< largest cost-gradient or constraint-force entry
+    double primal_scale = 0.0;    ///< largest |x|, |u|
+    double dual_max = 0.0;        ///< largest |lambda|, z
+    double ray_stationarity = 0.0;  ///< constraint part of stationarity (no cost terms)
+  };
+
+  // ---- sides: one-sided inequalities "value - lower >= 0" or "upper - value >= 0" ----
+  static constexpr int side_count(int k) { return k < N ? NS : NSN; }
+  static constexpr int side_row(int k, int i) { return k < N ? St::kSideRow[i] : St::kSideRowN[i]; }
+  static constexpr bool side_upper(int k, int i) {
+    return k < N ? St::kSideUpper[i] : St::kSideUpperN[i];
+  }
+  static double row_lower(const Problem& p, int k, int j) {
+    if (k == N) return St::terminal_lower(p, j);
+    return j < NC ? St::row_lower(p, k, j) : St::input_lower(p, k, j - NC);
+  }
+  static double row_upper(const Problem& p, int k, int j) {
+    if (k == N) return St::terminal_upper(p, j);
+    return j < NC ? St::row_upper(p, k, j) : St::input_upper(p, k, j - NC);
+  }
+
+  QpStatus setup(const Problem& p);
+  void start_cold(const Problem& p);
+  void start_warm(const Problem& p, double shift);
+  void place_slacks(const Problem& p, double floor, double mu0, bool keep_duals);
+  void extended_rows(const Problem& p, int k, const VecX& x, const VecU& u, double* v) const;
+  Measures evaluate(const Problem& p);
+  bool factorise(const Problem& p);
+  template <int M>
+  bool factor_step(const Problem& p, int k, const MatXX& Pn, MatXX& Pk, bool need_p);
+  template <std::size_t... Ms>
+  bool factor_dispatch(const Problem& p, int k, const MatXX& Pn, MatXX& Pk, bool need_p,
+                       std::index_sequence<Ms...>);
+  void build_rhs(const Problem& p, Rhs mode, double sigma_mu);
+  void back_substitute(const Problem& p);
+  void side_directions(const Problem& p);
+  double max_step(double fraction) const;
+  double mu_after(double alpha) const;
+  void take_step(const Problem& p, double alpha);
+  bool infeasibility_certificate(const Problem& p, const Measures& m);
+  double objective(const Problem& p) const;
+
+  // One inequality side: slack s >= 0 and multiplier z >= 0 of "value - lower - s = 0" or
+  // "upper - value - s = 0", with the Newton direction and the residuals of the current solve.
+  struct Side {
+    double s;
+    double z;
+    double ds;
+    double dz;
+    double rs;  ///< slack residual: value - lower - s, or upper - value - s
+    double rc;  ///< complementarity right-hand side of the current direction
+  };
+  Side& side(int k, int i) { return k < N ? side_[k][i] : side_N_[i]; }
+  const Side& side(int k, int i) const { return k < N ? side_[k][i] : side_N_[i]; }
+  bool active(int k, int i) const { return k < N ? active_[k][i] : active_N_[i]; }
+  void barrier_weights(int k, double* w) const;
+
+  // ---- iterate (kept between solves for the warm start) ----
+  VecX x_[N + 1];
+  VecU u_[N];
+  VecX lam_[N + 1];  ///< lam_[k+1]: multiplier of the dynamics of step k (lam_[0] unused)
+  Side side_[N][kSideStore];
+  Side side_N_[kSideStoreN];
+  bool active_[N][kSideStore];
+  bool active_N_[kSideStoreN];
+  bool warm_valid_ = false;
+
+  // ---- Newton step ----
+  VecX dx_[N + 1];
+  VecU du_[N];
+
+  // ---- residuals and the LQ subproblem's gradient ----
+  VecX rdyn_[N];  ///< A x_k + B u_k + c_k - x_{k+1}
+  VecX rx_[N + 1];
+  VecU ru_[N];
+  VecX gx_[N + 1];
+  VecU gu_[N];
+
+  // ---- Riccati factors ----
+  MatXU Yt_[N];  ///< (L^{-1} (S~' + B'PA))', first m_k columns
+  MatUU L_[N];  ///< Cholesky factor of R + B'PB, leading m_k x m_k block
+  VecX Pd_[N];  ///< P_{k+1} rdyn_k
+  VecU v_[N];   ///< L^{-1} (r + B'h), first m_k entries
+  MatXX P_[2];  ///< cost-to-go Hessians, rolling over two steps
+
+  // ---- structure of this solve ----
+  std::int8_t free_[N][NU];
+  std::int8_t m_[N];
+  bool is_free_[N][NU];
+  int n_active_ = 0;
+};
+
+// ======================================================================================
+// Implementation
+// ======================================================================================
+
+template <class St>
+QpResult RiccatiIpm<St>::solve(const Problem& p, const QpOptions& options) {
+  profile_phase(Phase::Setup);
+  QpResult result;
+  if (!St::all_finite(p) || !std::isfinite(options.shift_steps)) {
+    warm_valid_ = false;
+    result.status = QpStatus::BadInput;
+    return result;
+  }
+  bool warm = options.warm_start == WarmStart::Warm && warm_valid_;
+  bool was_free[N][NU];
+  if (warm) {
+    for (int k = 0; k < N; ++k) {
+      for (int i = 0; i < NU; ++i) was_free[k][i] = is_free_[k][i];
+    }
+  }
+  const QpStatus setup_status = setup(p);
+  if (setup_status != QpStatus::Solved) {
+    warm_valid_ = false;
+    result.status = setup_status;
+    return result;
+  }
+  double shift = options.shift_steps;  // finite: checked above
+  if (shift < 0.0) shift = 0.0;
+  if (shift > 1.0) shift = 1.0;
+  if (warm && options.cold_start_on_new_contacts) {
+    // Compare the fixed inputs (swing feet) with the previous solve's, one step later when
+    // the warm start shifts by (about) one step; the last step has nothing to compare with
+    // then. A change means the previous multipliers belong to another active set.
+    const int offset = shift >= 0.5 ? 1 : 0;
+    for (int k = 0; k + offset < N && warm; ++k) {
+      for (int i = 0; i < NU; ++i) {
+        if (is_free_[k][i] != was_free[k + offset][i]) warm = false;
+      }
+    }
+  }
+  if (warm) {
+    start_warm(p, shift);
+  } else {
+    start_cold(p);
+  }
+  int cap = options.max_iterations;
+  if (cap > St::kMaxIterations) cap = St::kMaxIterations;
+  if (cap < 0) cap = 0;
+
+  QpStatus status = QpStatus::IterationCap;
+  int it = 0;
+  Measures m;
+  for (;;) {  // bounded: at most cap + 1 passes
+    profile_phase(Phase::Residuals);
+    m = evaluate(p);
+    // Converged: stationarity relative to the size of the gradients, primal residuals
+    // relative to the size of the iterate, and a duality gap (n mu) relative to the cost.
+    result.tolerances.stationarity = St::kTolStationarity * (1.0 + m.gradient_scale);
+    result.tolerances.primal = St::kTolPrimal * (1.0 + m.primal_scale);
+    result.tolerances.complementarity =
+        St::kTolGap * (1.0 + std::fabs(objective(p))) / (n_active_ > 0 ? n_active_ : 1);
+    if (m.stationarity <= result.tolerances.stationarity && m.primal <= result.tolerances.primal &&
+        m.mu <= result.tolerances.complementarity) {
+      status = QpStatus::Solved;
+      break;
+    }
+    if (m.dual_max > St::kDualDivergence * (1.0 + m.gradient_scale) &&
+        infeasibility_certificate(p, m)) {
+      status = QpStatus::PrimalInfeasible;
+      break;
+    }
+    if (it >= cap) {
+      if (infeasibility_certificate(p, m)) status = QpStatus::PrimalInfeasible;
+      break;
+    }
+    profile_phase(Phase::Factorisation);
+    if (!factorise(p)) {
+      status = QpStatus::NumericalFailure;
+      break;
+    }
+    // Predictor (affine-scaling) direction.
+    profile_phase(Phase::BackSubstitution);
+    build_rhs(p, Rhs::Affine, 0.0);
+    back_substitute(p);
+    side_directions(p);
+    profile_phase(Phase::StepLength);
+    if (n_active_ > 0) {
+      const double mu_aff = mu_after(max_step(1.0));
+      double ratio = m.mu > 0.0 ? mu_aff / m.mu : 0.0;
+      if (ratio > 1.0) ratio = 1.0;
+      const double sigma_mu = ratio * ratio * ratio * m.mu;
+      // Corrector: centring plus the second-order term of the predictor.
+      profile_phase(Phase::BackSubstitution);
+      build_rhs(p, Rhs::Corrector, sigma_mu);
+      back_substitute(p);
+      side_directions(p);
+      profile_phase(Phase::StepLength);
+    }
+    double tau = 1.0 - m.mu;  // fraction to the boundary, tends to 1 as mu -> 0
+    if (tau < St::kFractionToBoundary) tau = St::kFractionToBoundary;
+    if (tau > 0.999999) tau = 0.999999;
+    const double alpha = n_active_ > 0 ? max_step(tau) : 1.0;
+    take_step(p, alpha);
+    ++it;
+  }
+  result.status = status;
+  result.iterations = it;
+  result.residuals.stationarity = m.stationarity;
+  result.residuals.primal = m.primal;
+  result.residuals.complementarity = m.mu;
+  result.objective = objective(p);
+  warm_valid_ = (status == QpStatus::Solved || status == QpStatus::IterationCap);
+  return result;
+}
+
+// ---- setup: free inputs, dropped rows, bound consistency, side activity ----------------
+
+template <class St>
+QpStatus RiccatiIpm<St>::setup(const Problem& p) {
+  // Contradictory bounds first: they make the problem infeasible whatever the structure.
+  for (int k = 0; k <= N; ++k) {
+    const int rows = k < N ? kExtRows : NCN;
+    for (int j = 0; j < rows; ++j) {
+      const double lo = row_lower(p, k, j);
+      const double hi = row_upper(p, k, j);
+      if (is_bound(lo) && is_bound(hi) && lo > hi) return QpStatus::PrimalInfeasible;
+    }
+  }
+  // Free and fixed inputs.
+  for (int k = 0; k < N; ++k) {
+    int m = 0;
+    for (int i = 0; i < NU; ++i) {
+      const double lo = St::input_lower(p, k, i);
+      const bool fixed = is_bound(lo) && lo == St::input_upper(p, k, i);
+      is_free_[k][i] = !fixed;
+      if (!fixed) free_[k][m++] = static_cast<std::int8_t>(i);
+    }
+    m_[k] = static_cast<std::int8_t>(m);
+  }
+  // Rows that see no free input (and no state) are constants: check them, then drop them.
+  n_active_ = 0;
+  for (int k = 0; k <= N; ++k) {
+    const int rows = k < N ? kExtRows : NCN;
+    bool kept[kExtStore];
+    for (int j = 0; j < rows; ++j) {
+      if (k == N) {
+        kept[j] = true;
+      } else if (j >= NC) {
+        kept[j] = is_free_[k][j - NC];
+      } else {
+        kept[j] = St::row_uses_free(p, k, j, is_free_[k]);
+      }
+    }
+    if (k < N && NC > 0) {
+      double g[kRowStore];
+      const VecX zero_x = VecX::Zero();
+      VecU u_fixed = VecU::Zero();
+      for (int i = 0; i < NU; ++i) {
+        if (!is_free_[k][i]) u_fixed(i) = St::input_lower(p, k, i);
+      }
+      St::rows(p, k, zero_x, u_fixed, g);
+      for (int j = 0; j < NC; ++j) {
+        if (kept[j]) continue;
+        const double lo = St::row_lower(p, k, j);
+        const double hi = St::row_upper(p, k, j);
+        const double tol = St::kTolPrimal * (1.0 + std::fabs(g[j]));
+        if ((is_bound(lo) && g[j] < lo - tol) || (is_bound(hi) && g[j] > hi + tol)) {
+          return QpStatus::PrimalInfeasible;
+        }
+      }
+    }
+    // Which declared sides take part; a bound on an undeclared side breaks the structure.
+    bool declared_lo[kExtStore];
+    bool declared_hi[kExtStore];
+    for (int j = 0; j < rows; ++j) declared_lo[j] = declared_hi[j] = false;
+    bool* act = k < N ? active_[k] : active_N_;
+    for (int i = 0; i < side_count(k); ++i) {
+      const int j = side_row(k, i);
+      const bool upper = side_upper(k, i);
+      (upper ? declared_hi : declared_lo)[j] = true;
+      const double b = upper ? row_upper(p, k, j) : row_lower(p, k, j);
+      act[i] = kept[j] && is_bound(b);
+      if (act[i]) ++n_active_;
+    }
+    for (int j = 0; j < rows; ++j) {
+      if (!kept[j]) continue;
+      if ((!declared_lo[j] && is_bound(row_lower(p, k, j))) ||
+          (!declared_hi[j] && is_bound(row_upper(p, k, j)))) {
+        return QpStatus::BadInput;
+      }
+    }
+  }
+  return QpStatus::Solved;
+}
+
+// ---- starting points ---------------------------------------------------------------------
+
+template <class St>
+void RiccatiIpm<St>::start_cold(const Problem& p) {
+  x_[0] = St::x0(p);
+  for (int k = 0; k < N; ++k) {
+    for (int i = 0; i < NU; ++i) {
+      const double lo = St::input_lower(p, k, i);
+      const double hi = St::input_upper(p, k, i);
+      double v = 0.0;
+      if (!is_free_[k][i]) {
+        v = lo;
+      } else if (is_bound(lo) && is_bound(hi)) {
+        v = 0.5 * (lo + hi);
+      } else if (is_bound(lo) && v <= lo) {
+        v = lo + 1.0;
+      } else if (is_bound(hi) && v >= hi) {
+        v = hi - 1.0;
+      }
+      u_[k](i) = v;
+    }
+    x_[k + 1].noalias() = St::A(p, k).lazyProduct(x_[k]);
+    x_[k + 1].noalias() += St::B(p, k).lazyProduct(u_[k]);
+    x_[k + 1] += St::c(p, k);
+  }
+  for (int k = 0; k <= N; ++k) lam_[k].setZero();
+  place_slacks(p, St::kColdSlackFloor, St::kColdMu, false);
+}
+
+template <class St>
+void RiccatiIpm<St>::start_warm(const Problem& p, double shift) {
+  // Move the previous solution `shift` steps earlier: w_k <- (1 - shift) w_k + shift w_{k+1},
+  // the last step kept. shift = 1 is the classic shift by one step.
+  const double keep = 1.0 - shift;
+  if (shift > 0.0) {
+    for (int k = 0; k < N; ++k) x_[k] = keep * x_[k] + shift * x_[k + 1];
+    for (int k = 0; k + 1 < N; ++k) u_[k] = keep * u_[k] + shift * u_[k + 1];
+    for (int k = 1; k < N; ++k) lam_[k] = keep * lam_[k] + shift * lam_[k + 1];
+    for (int k = 0; k + 1 < N; ++k) {
+      for (int i = 0; i < NS; ++i) side_[k][i].z = keep * side_[k][i].z + shift * side_[k + 1][i].z;
+    }
+  }
+  x_[0] = St::x0(p);
+  for (int k = 0; k < N; ++k) {
+    for (int i = 0; i < NU; ++i) {
+      const double lo = St::input_lower(p, k, i);
+      const double hi = St::input_upper(p, k, i);
+      double v = u_[k](i);
+      if (!is_free_[k][i]) {
+        v = lo;
+      } else {
+        if (is_bound(lo) && v < lo) v = lo;
+        if (is_bound(hi) && v > hi) v = hi;
+      }
+      u_[k](i) = v;
+    }
+  }
+  place_slacks(p, St::kWarmSlackFloor, St::kWarmMu, true);
+}
+
+// Slacks from the current primal point, pushed to at least `floor`; duals kept (warm) but
+// raised so that s*z >= mu0, or set to mu0/s (cold). Inactive sides hold s = 1, z = 0.
+template <class St>
+void RiccatiIpm<St>::place_slacks(const Problem& p, double floor, double mu0, bool keep_duals) {
+  for (int k = 0; k <= N; ++k) {
+    double v[kExtStore];
+    if (k < N) {
+      extended_rows(p, k, x_[k], u_[k], v);
+    } else {
+      St::rows_N(p, x_[N], v);
+    }
+    for (int i = 0; i < side_count(k); ++i) {
+      Side& sd = side(k, i);
+      if (!active(k, i)) {
+        sd.s = 1.0;
+        sd.z = 0.0;
+        continue;
+      }
+      const int j = side_row(k, i);
+      const double slack = side_upper(k, i) ? row_upper(p, k, j) - v[j] : v[j] - row_lower(p, k, j);
+      const double s = slack > floor ? slack : floor;
+      const double z_min = mu0 / s;
+      sd.s = s;
+      sd.z = (keep_duals && sd.z > z_min) ? sd.z : z_min;
+    }
+  }
+}
+
+// Values of the extended rows: the polytopic rows C x + D u, then the inputs.
+template <class St>
+void RiccatiIpm<St>::extended_rows(const Problem& p, int k, const VecX& x, const VecU& u,
+                                   double* v) const {
+  St::rows(p, k, x, u, v);
+  for (int i = 0; i < NU; ++i) v[NC + i] = u(i);
+}
+
+// ---- residuals ---------------------------------------------------------------------------
+
+template <class St>
+typename RiccatiIpm<St>::Measures RiccatiIpm<St>::evaluate(const Problem& p) {
+  Measures m;
+  double sz = 0.0;
+  for (int k = 0; k <= N; ++k) {
+    VecX gx;
+    VecU gu = VecU::Zero();
+    double v[kExtStore];
+    if (k < N) {
+      St::cost_gradient(p, k, x_[k], u_[k], gx, gu);
+      extended_rows(p, k, x_[k], u_[k], v);
+    } else {
+      St::cost_gradient_N(p, x_[N], gx);
+      St::rows_N(p, x_[N], v);
+    }
+    // Constraint forces: y_j = z_upper - z_lower per extended row.
+    double y[kExtStore];
+    const int rows = k < N ? kExtRows : NCN;
+    for (int j = 0; j < rows; ++j) y[j] = 0.0;
+    for (int i = 0; i < side_count(k); ++i) {
+      Side& sd = side(k, i);
+      if (!active(k, i)) {
+        sd.rs = 0.0;
+        continue;
+      }
+      const int j = side_row(k, i);
+      if (side_upper(k, i)) {
+        sd.rs = row_upper(p, k, j) - v[j] - sd.s;
+        y[j] += sd.z;
+      } else {
+        sd.rs = v[j] - row_lower(p, k, j) - sd.s;
+        y[j] -= sd.z;
+      }
+      m.primal = max_of(m.primal, std::fabs(sd.rs));
+      m.dual_max = max_of(m.dual_max, sd.z);
+      sz += sd.s * sd.z;
+    }
+    VecX fx = VecX::Zero();  // constraint part of the gradient
+    VecU fu = VecU::Zero();
+    if (k < N) {
+      fx.noalias() += St::A(p, k).transpose().lazyProduct(lam_[k + 1]);
+      fu.noalias() += St::B(p, k).transpose().lazyProduct(lam_[k + 1]);
+      St::rows_transpose(p, k, y, fx, fu);
+      for (int i = 0; i < NU; ++i) fu(i) += y[NC + i];
+    } else {
+      St::rows_transpose_N(p, y, fx);
+    }
+    if (k >= 1) {
+      fx -= lam_[k];
+      rx_[k] = gx + fx;
+      m.stationarity = max_of(m.stationarity, rx_[k].template lpNorm<Eigen::Infinity>());
+      m.gradient_scale = max_of(m.gradient_scale, gx.template lpNorm<Eigen::Infinity>());
+      m.ray_stationarity = max_of(m.ray_stationarity, fx.template lpNorm<Eigen::Infinity>());
+      m.dual_max = max_of(m.dual_max, lam_[k].template lpNorm<Eigen::Infinity>());
+      m.primal_scale = max_of(m.primal_scale, x_[k].template lpNorm<Eigen::Infinity>());
+    }
+    if (k < N) {
+      ru_[k] = gu + fu;
+      for (int a = 0; a < m_[k]; ++a) {
+        const int i = free_[k][a];
+        m.stationarity = max_of(m.stationarity, std::fabs(ru_[k](i)));
+        m.gradient_scale = max_of(m.gradient_scale, std::fabs(gu(i)));
+        m.ray_stationarity = max_of(m.ray_stationarity, std::fabs(fu(i)));
+        m.primal_scale = max_of(m.primal_scale, std::fabs(u_[k](i)));
+      }
+      rdyn_[k].noalias() = St::A(p, k).lazyProduct(x_[k]);
+      rdyn_[k].noalias() += St::B(p, k).lazyProduct(u_[k]);
+      rdyn_[k] += St::c(p, k) - x_[k + 1];
+      m.primal = max_of(m.primal, rdyn_[k].template lpNorm<Eigen::Infinity>());
+    }
+  }
+  m.gradient_scale = max_of(m.gradient_scale, m.ray_stationarity);
+  m.mu = n_active_ > 0 ? sz / n_active_ : 0.0;
+  return m;
+}
+
+// ---- Riccati factorisation ---------------------------------------------------------------
+
+// Barrier weight of each extended row: the sum over its active sides of z / s.
+template <class St>
+void RiccatiIpm<St>::barrier_weights(int k, double* w) const {
+  const int rows = k < N ? kExtRows : NCN;
+  for (int j = 0; j < rows; ++j) w[j] = 0.0;
+  for (int i = 0; i < side_count(k); ++i) {
+    if (active(k, i)) w[side_row(k, i)] += side(k, i).z / side(k, i).s;
+  }
+}
+
+template <class St>
+bool RiccatiIpm<St>::factorise(const Problem& p) {
+  MatXX& PN = P_[N & 1];
+  PN.setZero();
+  St::add_state_weight(p, N, PN);
+  if constexpr (NCN > 0) {
+    double w[kExtStore];
+    barrier_weights(N, w);
+    St::rows_hessian_N(p, w, PN);
+  }
+  for (int k = N - 1; k >= 0; --k) {
+    const MatXX& Pn = P_[(k + 1) & 1];
+    MatXX& Pk = P_[k & 1];
+    if (!factor_dispatch(p, k, Pn, Pk, k > 0, std::make_index_sequence<NU + 1>{})) return false;
+  }
+  return true;
+}
+
+template <class St>
+template <std::size_t... Ms>
+bool RiccatiIpm<St>::factor_dispatch(const Problem& p, int k, const MatXX& Pn, MatXX& Pk,
+                                     bool need_p, std::index_sequence<Ms...>) {
+  bool ok = false;
+  const int m = m_[k];
+  static_cast<void>(((m == static_cast<int>(Ms)
+                          ? (ok = factor_step<static_cast<int>(Ms)>(p, k, Pn, Pk, need_p), true)
+                          : false) ||
+                     ...));
+  return ok;
+}
+
+// One backward Riccati step at stage k with M free inputs (compile-time, so every product
+// below is a fixed-size one on exactly the blocks that exist):
+//   Ruu = R~ + B'P B,  Rux' = S~ + A'P B,  L L' = Ruu,  Yt = Rux' L^{-T},
+//   P_k = Q~ + A'P A - Yt Yt',  Pd_k = P rdyn_k
+// where Q~, S~, R~ include the barrier terms of the inequality rows and input bounds, and B
+// holds only the free columns. Symmetric products are formed on their lower triangle.
+template <class St>
+template <int M>
+bool RiccatiIpm<St>::factor_step(const Problem& p, int k, const MatXX& Pn, MatXX& Pk,
+                                 bool need_p) {
+  const auto& A = St::A(p, k);
+  double w[kExtStore];
+  barrier_weights(k, w);
+  MatXX PA;
+  mul_nn(Pn, A, PA);
+  Pd_[k].setZero();
+  mul_add_n(Pn, rdyn_[k], Pd_[k]);
+  if (need_p) {
+    Pk.setZero();
+    St::add_state_weight(p, k, Pk);
+    mul_tn_add_lower(A, PA, Pk);
+  }
+  if constexpr (M > 0) {
+    const auto& B = St::B(p, k);
+    Eigen::Matrix<double, NX, M> Bf;
+    for (int a = 0; a < M; ++a) Bf.col(a) = B.col(free_[k][a]);
+    // Hessian of the stage in the free inputs (lower triangle is what the Cholesky reads).
+    Eigen::Matrix<double, M, M> Ruu;
+    {
+      MatUU Huu = MatUU::Zero();
+      St::rows_hessian_uu(p, k, w, Huu);
+      for (int a = 0; a < M; ++a) {
+        const int ia = free_[k][a];
+        for (int b = 0; b < M; ++b) Ruu(a, b) = Huu(ia, free_[k][b]);
+        Ruu(a, a) += w[NC + ia];
+      }
+      St::add_input_weight_free(p, k, free_[k], M, Ruu);
+    }
+    Eigen::Matrix<double, NX, M> PB;
+    mul_nn(Pn, Bf, PB);
+    mul_tn_add_lower(Bf, PB, Ruu);
+    Eigen::Matrix<double, NX, M> Yt;  // becomes (L^{-1} Rux)'
+    mul_tn(A, PB, Yt);
+    if constexpr (St::kHasCrossTerms) {
+      MatXU Hxu = MatXU::Zero();
+      St::cross_hessian(p, k, w, need_p ? &Pk : static_cast<MatXX*>(nullptr), Hxu);
+      for (int a = 0; a < M; ++a) Yt.col(a) += Hxu.col(free_[k][a]);
+    }
+    // Cholesky Ruu = L L' in place (lower triangle). A pivot must keep a fraction of its
+    // diagonal entry: anything less means Ruu is (numerically) not positive definite.
+    for (int a = 0; a < M; ++a) {
+      double d = Ruu(a, a);
+      const double pivot_floor = St::kPivotFloor * std::fabs(d);
+      for (int b = 0; b < a; ++b) d -= Ruu(a, b) * Ruu(a, b);
+      if (!(d > pivot_floor)) return false;
+      const double l = std::sqrt(d);
+      Ruu(a, a) = l;
+      const double inv = 1.0 / l;
+      for (int r = a + 1; r < M; ++r) {
+        double e = Ruu(r, a);
+        for (int b = 0; b < a; ++b) e -= Ruu(r, b) * Ruu(a, b);
+        Ruu(r, a) = e * inv;
+      }
+    }
+    // Yt = Rux' L^{-T}, column by column.
+    for (int a = 0; a < M; ++a) {
+      for (int b = 0; b < a; ++b) Yt.col(a) -= Ruu(a, b) * Yt.col(b);
+      Yt.col(a) *= 1.0 / Ruu(a, a);
+    }
+    if (need_p) sub_outer_lower(Yt, Pk);
+    L_[k].template topLeftCorner<M, M>() = Ruu;
+    Yt_[k].template leftCols<M>() = Yt;
+  } else if constexpr (St::kHasCrossTerms) {
+    MatXU Hxu = MatXU::Zero();
+    St::cross_hessian(p, k, w, need_p ? &Pk : static_cast<MatXX*>(nullptr), Hxu);
+  }
+  if (need_p) mirror_lower(Pk);
+  return true;
+}
+
+// ---- right-hand sides and back-substitution ------------------------------------------------
+
+// Gradient of the LQ subproblem: the stationarity residual plus the barrier terms
+//   rho_j = sum over the sides of row j (upper: +, lower: -) of (rc - z rs) / s,
+// with rc = -s z (predictor) or sigma mu - s z - ds dz (corrector, ds dz of the predictor).
+template <class St>
+void RiccatiIpm<St>::build_rhs(const Problem& p, Rhs mode, double sigma_mu) {
+  for (int k = 1; k <= N; ++k) gx_[k] = rx_[k];
+  for (int k = 0; k < N; ++k) gu_[k] = ru_[k];
+  for (int k = 0; k <= N; ++k) {
+    double rho[kExtStore];
+    const int rows = k < N ? kExtRows : NCN;
+    for (int j = 0; j < rows; ++j) rho[j] = 0.0;
+    for (int i = 0; i < side_count(k); ++i) {
+      if (!active(k, i)) continue;
+      Side& sd = side(k, i);
+      double rc = -sd.s * sd.z;
+      if (mode == Rhs::Corrector) rc += sigma_mu - sd.ds * sd.dz;
+      sd.rc = rc;
+      const double t = (rc - sd.z * sd.rs) / sd.s;
+      rho[side_row(k, i)] += side_upper(k, i) ? t : -t;
+    }
+    if (k < N) {
+      VecX unused_x = VecX::Zero();
+      St::rows_transpose(p, k, rho, k > 0 ? gx_[k] : unused_x, gu_[k]);
+      for (int i = 0; i < NU; ++i) gu_[k](i) += rho[NC + i];
+    } else {
+      St::rows_transpose_N(p, rho, gx_[k]);
+    }
+  }
+}
+
+// Solves the LQ subproblem with the stored factors: backward for the affine terms, forward
+// for the step (x_0 is fixed, so dx_0 = 0).
+template <class St>
+void RiccatiIpm<St>::back_substitute(const Problem& p) {
+  // Backward: p_k = g~x_k + A'h - Y'v with h = P_{k+1} rdyn_k + p_{k+1}, v = L^{-1}(g~u + B'h).
+  VecX pn = gx_[N];
+  for (int k = N - 1; k >= 0; --k) {
+    const VecX h = Pd_[k] + pn;
+    const auto& B = St::B(p, k);
+    const int m = m_[k];
+    VecU& v = v_[k];
+    for (int a = 0; a < m; ++a) {
+      const int i = free_[k][a];
+      double e = gu_[k](i) + B.col(i).dot(h);
+      for (int b = 0; b < a; ++b) e -= L_[k](a, b) * v(b);
+      v(a) = e / L_[k](a, a);
+    }
+    if (k > 0) {
+      pn = gx_[k];
+      pn.noalias() += St::A(p, k).transpose().lazyProduct(h);
+      for (int a = 0; a < m; ++a) pn -= v(a) * Yt_[k].col(a);
+    }
+  }
+  // Forward: du = -L^{-T}(Y dx + v), dx_{k+1} = A dx + B du + rdyn.
+  dx_[0].setZero();
+  for (int k = 0; k < N; ++k) {
+    const int m = m_[k];
+    const auto& B = St::B(p, k);
+    double t[NU];
+    for (int a = 0; a < m; ++a) t[a] = Yt_[k].col(a).dot(dx_[k]) + v_[k](a);
+    for (int a = m - 1; a >= 0; --a) {
+      double e = -t[a];
+      for (int b = a + 1; b < m; ++b) e -= L_[k](b, a) * t[b];
+      t[a] = e / L_[k](a, a);
+    }
+    du_[k].setZero();
+    dx_[k + 1] = rdyn_[k];
+    dx_[k + 1].noalias() += St::A(p, k).lazyProduct(dx_[k]);
+    for (int a = 0; a < m; ++a) {
+      const int i = free_[k][a];
+      du_[k](i) = t[a];
+      dx_[k + 1] += t[a] * B.col(i);
+    }
+  }
+}
+
+// Slack and dual directions of every active side from the primal direction:
+//   ds = rs + G dw (lower) or rs - G dw (upper),  dz = (rc - z ds) / s.
+template <class St>
+void RiccatiIpm<St>::side_directions(const Problem& p) {
+  for (int k = 0; k <= N; ++k) {
+    double gd[kExtStore];
+    if (k < N) {
+      extended_rows(p, k, dx_[k], du_[k], gd);
+    } else {
+      St::rows_N(p, dx_[N], gd);
+    }
+    for (int i = 0; i < side_count(k); ++i) {
+      if (!active(k, i)) continue;
+      Side& sd = side(k, i);
+      const double g = gd[side_row(k, i)];
+      sd.ds = sd.rs + (side_upper(k, i) ? -g : g);
+      sd.dz = (sd.rc - sd.z * sd.ds) / sd.s;
+    }
+  }
+}
+
+// Largest alpha in (0, 1] keeping s + alpha ds >= (1 - fraction) s and the same for z.
+template <class St>
+double RiccatiIpm<St>::max_step(double fraction) const {
+  double alpha = 1.0;
+  for (int k = 0; k <= N; ++k) {
+    for (int i = 0; i < side_count(k); ++i) {
+      if (!active(k, i)) continue;
+      const Side& sd = side(k, i);
+      if (sd.ds < 0.0) alpha = min_of(alpha, -fraction * sd.s / sd.ds);
+      if (sd.dz < 0.0) alpha = min_of(alpha, -fraction * sd.z / sd.dz);
+    }
+  }
+  return alpha;
+}
+
+template <class St>
+double RiccatiIpm<St>::mu_after(double alpha) const {
+  double sz = 0.0;
+  for (int k = 0; k <= N; ++k) {
+    for (int i = 0; i < side_count(k); ++i) {
+      if (!active(k, i)) continue;
+      const Side& sd = side(k, i);
+      sz += (sd.s + alpha * sd.ds) * (sd.z + alpha * sd.dz);
+    }
+  }
+  return n_active_ > 0 ? sz / n_active_ : 0.0;
+}
+
+// Takes the step. The multiplier direction comes from the stationarity of the LQ
+// subproblem, swept backwards:
+//   dlam_k = Q~ dx_k + S~ du_k + g~x_k + A' dlam_{k+1},  dlam_N = Q~_N dx_N + g~x_N.
+template <class St>
+void RiccatiIpm<St>::take_step(const Problem& p, double alpha) {
+  VecX dlam = VecX::Zero();
+  for (int k = N; k >= 1; --k) {
+    VecX d = gx_[k];
+    St::state_weight_times(p, k, dx_[k], d);
+    if (k < N) {
+      St::cross_weight_times(p, k, du_[k], d);
+      d.noalias() += St::A(p, k).transpose().lazyProduct(dlam);
+      if constexpr (St::kHasStateRows) {
+        double w[kExtStore];
+        barrier_weights(k, w);
+        double g[kExtStore];
+        St::rows(p, k, dx_[k], du_[k], g);
+        for (int j = 0; j < NC; ++j) g[j] *= w[j];
+        VecU unused = VecU::Zero();
+        St::rows_transpose(p, k, g, d, unused);
+      }
+    } else if constexpr (NCN > 0) {
+      double w[kExtStore];
+      barrier_weights(N, w);
+      double g[kExtStore];
+      St::rows_N(p, dx_[N], g);
+      for (int j = 0; j < NCN; ++j) g[j] *= w[j];
+      St::rows_transpose_N(p, g, d);
+    }
+    dlam = d;
+    lam_[k] += alpha * dlam;
+  }
+  for (int k = 0; k < N; ++k) {
+    x_[k + 1] += alpha * dx_[k + 1];
+    u_[k] += alpha * du_[k];
+  }
+  for (int k = 0; k <= N; ++k) {
+    for (int i = 0; i < side_count(k); ++i) {
+      if (!active(k, i)) continue;
+      Side& sd = side(k, i);
+      sd.s += alpha * sd.ds;
+      sd.z += alpha * sd.dz;
+    }
+  }
+}
+
+// ---- infeasibility -------------------------------------------------------------------------
+
+// Farkas certificate from the (diverging) multipliers y = (lam, z): with the constraints
+// written as E w + e0 = 0 and lo <= G w + g0 <= hi over the free variables w, no w exists if
+//   E'lam + G'(z_up - z_lo) = 0   and   -lam'e0 + z_up'(hi - g0) - z_lo'(lo - g0) < 0.
+// Both are tested relative to the size of y.
+template <class St>
+bool RiccatiIpm<St>::infeasibility_certificate(const Problem& p, const Measures& m) {
+  if (!(m.dual_max > 0.0)) return false;
+  const double scale = m.dual_max;
+  if (m.ray_stationarity > St::kCertificateTolerance * scale) return false;
+  double support = 0.0;
+  VecX xbar = St::x0(p);
+  for (int k = 0; k <= N; ++k) {
+    double g0[kExtStore];
+    if (k < N) {
+      VecU ubar = VecU::Zero();
+      for (int i = 0; i < NU; ++i) {
+        if (!is_free_[k][i]) ubar(i) = St::input_lower(p, k, i);
+      }
+      extended_rows(p, k, xbar, ubar, g0);
+      VecX e0 = St::c(p, k);
+      e0.noalias() += St::B(p, k).lazyProduct(ubar);
+      if (k == 0) e0.noalias() += St::A(p, 0).lazyProduct(xbar);
+      support -= lam_[k + 1].dot(e0);
+    } else {
+      St::rows_N(p, xbar, g0);
+    }
+    for (int i = 0; i < side_count(k); ++i) {
+      if (!active(k, i)) continue;
+      const int j = side_row(k, i);
+      const double z = side(k, i).z;
+      if (side_upper(k, i)) {
+        support += z * (row_upper(p, k, j) - g0[j]);
+      } else {
+        support -= z * (row_lower(p, k, j) - g0[j]);
+      }
+    }
+    xbar.setZero();
+  }
+  return support < -St::kCertificateTolerance * scale;
+}
+
+template <class St>
+double RiccatiIpm<St>::objective(const Problem& p) const {
+  double f = 0.0;
+  for (int k = 0; k < N; ++k) f += St::cost_value(p, k, x_[k], u_[k]);
+  return f + St::cost_value_N(p, x_[N]);
+}
+
+}  // namespace locopush::mpc::core

@@ -1,0 +1,23 @@
+# Host benchmark of the generated QP solvers: mpc_bench --stage {1,2} --solves N ...
+# (see the header of mpc_bench.cpp and docs/solver.md). Not a test: it prints timings.
+if(NOT TARGET locopush_qp_reference)
+  return()
+endif()
+
+add_executable(mpc_bench mpc_bench.cpp)
+target_link_libraries(mpc_bench PRIVATE locopush_mpc locopush_qp_general locopush_qp_reference)
+target_compile_options(mpc_bench PRIVATE -Wall -Wextra -Werror)
+
+# The same program with the solver built to report each phase's time (--profile). It
+# compiles its own copy of the generated solvers with LOCOPUSH_QP_PROFILE, so it is opt-in.
+option(LOCOPUSH_BENCH_PROFILE "Also build mpc_bench_profile (per-phase solve times)" OFF)
+if(LOCOPUSH_BENCH_PROFILE)
+  set(dir ${CMAKE_BINARY_DIR}/generated/mpc/generated)
+  add_executable(mpc_bench_profile mpc_bench.cpp
+    ${dir}/stage1_qp.cpp ${dir}/stage2_qp.cpp ${dir}/stage1_dt3ms_qp.cpp ${dir}/stage2_dt3ms_qp.cpp)
+  add_dependencies(mpc_bench_profile locopush_mpc locopush_qp_general)
+  target_include_directories(mpc_bench_profile PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
+  target_compile_definitions(mpc_bench_profile PRIVATE LOCOPUSH_QP_PROFILE EIGEN_NO_MALLOC)
+  target_link_libraries(mpc_bench_profile PRIVATE locopush_qp_reference Eigen3::Eigen)
+  target_compile_options(mpc_bench_profile PRIVATE -Wall -Wextra -Werror)
+endif()

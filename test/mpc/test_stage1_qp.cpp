@@ -1,0 +1,154 @@
+// The generated stage-1 (box contact optimizer) solver against the reference solver: push
+// force and contact offset with box bounds, time-varying linearisation.
+#include "test/mpc/qp_test_support.hpp"
+
+#include "alloc_counter.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+#include <functional>
+#include <limits>
+#include <memory>
+#include <vector>
+
+using locopush::mpc::QpOptions;
+using locopush::mpc::QpResult;
+using locopush::mpc::QpStatus;
+using locopush::mpc::WarmStart;
+namespace s1 = locopush::mpc::stage1;
+namespace t = locopush::test;
+
+namespace {
+
+t::OcpProblem stage1_problem(int i) {
+  return t::random_stage1(10000 + static_cast<std::uint64_t>(i), static_cast<t::Stage1Variant>(i % 3));
+}
+
+}  // namespace
+
+TEST_GROUP(Stage1Qp) {
+  std::unique_ptr<s1::Problem> problem = std::make_unique<s1::Problem>();
+  std::unique_ptr<s1::Workspace> ws = std::make_unique<s1::Workspace>();
+
+  void load(const t::OcpProblem& o) { CHECK_TRUE(t::to_stage1(o, *problem)); }
+  QpResult solve(const QpOptions& options = QpOptions{}) { return ws->solve(*problem, options); }
+};
+
+TEST(Stage1Qp, MatchesTheReferenceOnAThousandRandomProblemsOfEveryVariant) {
+  const t::ReferenceComparison c = t::compare_with_reference<s1::Problem, s1::Workspace>(
+      t::kRandomProblemCount, stage1_problem,
+      [](const t::OcpProblem& o, s1::Problem& p) { return t::to_stage1(o, p); });
+  c.print("stage 1 (nominal, active bounds, affine term)");
+  STRCMP_EQUAL("", c.first_failure.c_str());
+  CHECK_TRUE(c.passed());
+  CHECK_TRUE(c.reference_solved >= c.problems * 99 / 100);
+  CHECK_TRUE(c.max_relative_objective_error <= t::kObjectiveTolerance);
+  CHECK_TRUE(c.max_violation <= t::kViolationTolerance);
+}
+
+TEST(Stage1Qp, KeepsThePushForceAndOffsetInsideTheirBounds) {
+  for (int seed = 0; seed < 50; ++seed) {
+    load(t::random_stage1(static_cast<std::uint64_t>(seed), t::Stage1Variant::ActiveBounds));
+    CHECK_TRUE(solve().status == QpStatus::Solved);
+    for (int k = 0; k < s1::N; ++k) {
+      for (int i = 0; i < s1::nu; ++i) {
+        CHECK_TRUE(ws->input(k)(i) >= problem->lbu[k][i] - 1e-9);
+        CHECK_TRUE(ws->input(k)(i) <= problem->ubu[k][i] + 1e-9);
+      }
+    }
+  }
+}
+
+TEST(Stage1Qp, ReportsAMaximumForceBelowZeroAsPrimalInfeasible) {
+  for (int seed = 0; seed < 20; ++seed) {
+    load(t::make_infeasible(stage1_problem(seed), t::InfeasibleKind::ContradictoryInputBounds, seed));
+    CHECK_TRUE(solve().status == QpStatus::PrimalInfeasible);
+  }
+  load(stage1_problem(3));
+  problem->ubu[2][0] = -1.0;  // F_max < 0 <= f_c
+  CHECK_TRUE(solve().status == QpStatus::PrimalInfeasible);
+}
+
+TEST(Stage1Qp, NeverClaimsSolvedWhenTheIterationCapIsTooSmall) {
+  for (int seed = 0; seed < 10; ++seed) {
+    load(stage1_problem(seed));
+    QpOptions options;
+    options.max_iterations = 1;
+    const QpResult r = solve(options);
+    CHECK_TRUE(r.status == QpStatus::IterationCap);
+    LONGS_EQUAL(1, r.iterations);
+  }
+}
+
+TEST(Stage1Qp, RejectsNanOrInfInEveryDataFieldBeforeAnyArithmetic) {
+  load(stage1_problem(2));
+  const s1::Problem good = *problem;
+  std::vector<std::function<double&(s1::Problem&)>> fields = {
+      [](s1::Problem& p) -> double& { return p.x0(0); },
+      [](s1::Problem& p) -> double& { return p.A[3](2, 6); },
+      [](s1::Problem& p) -> double& { return p.B[9](4, 1); },
+      [](s1::Problem& p) -> double& { return p.c[0](6); },
+      [](s1::Problem& p) -> double& { return p.Q[s1::N](3); },
+      [](s1::Problem& p) -> double& { return p.R[6](1); },
+      [](s1::Problem& p) -> double& { return p.q[4](5); },
+      [](s1::Problem& p) -> double& { return p.r[2](0); },
+      [](s1::Problem& p) -> double& { return p.lbu[1][1]; },
+      [](s1::Problem& p) -> double& { return p.ubu[9][0]; },
+  };
+  const double bad[] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
+                        -std::numeric_limits<double>::infinity()};
+  for (const auto& field : fields) {
+    for (double value : bad) {
+      *problem = good;
+      field(*problem) = value;
+      CHECK_TRUE(solve().status == QpStatus::BadInput);
+    }
+  }
+  *problem = good;
+  CHECK_TRUE(solve().status == QpStatus::Solved);
+}
+
+TEST(Stage1Qp, WarmStartNeedsFewerIterationsThanColdStartOnAClosedLoopSequence) {
+  const std::vector<t::OcpProblem> sequence = t::stage1_sequence(11, t::kSequenceLength);
+  long cold = 0;
+  long warm = 0;
+  QpOptions warm_options;
+  warm_options.warm_start = WarmStart::Warm;
+  warm_options.shift_steps = t::kSolvePeriod / t::kStageDt;
+  auto cold_ws = std::make_unique<s1::Workspace>();
+  for (const t::OcpProblem& o : sequence) {
+    load(o);
+    const QpResult rc = cold_ws->solve(*problem, QpOptions{});
+    const QpResult rw = solve(warm_options);
+    CHECK_TRUE(rc.status == QpStatus::Solved);
+    CHECK_TRUE(rw.status == QpStatus::Solved);
+    CHECK_TRUE(t::relative_difference(rw.objective, rc.objective) < 1e-7);
+    cold += rc.iterations;
+    warm += rw.iterations;
+  }
+  const double n = static_cast<double>(sequence.size());
+  std::printf("\n  stage 1 closed-loop sequence: %.2f iterations cold, %.2f warm (average)\n",
+              static_cast<double>(cold) / n, static_cast<double>(warm) / n);
+  CHECK_TRUE(warm < cold);
+}
+
+TEST(Stage1Qp, SolvesWithoutTouchingTheHeap) {
+  const std::vector<t::OcpProblem> sequence = t::stage1_sequence(5, 20);
+  std::vector<std::unique_ptr<s1::Problem>> problems;
+  for (const t::OcpProblem& o : sequence) {
+    problems.push_back(std::make_unique<s1::Problem>());
+    CHECK_TRUE(t::to_stage1(o, *problems.back()));
+  }
+  QpOptions options;
+  options.warm_start = WarmStart::Warm;
+  locopush::testing::HeapCounts counts;
+  int solved = 0;
+  {
+    locopush::testing::HeapWindow window;
+    for (const auto& p : problems) solved += ws->solve(*p, options).status == QpStatus::Solved ? 1 : 0;
+    counts = window.counts();
+  }
+  CHECK_TRUE(locopush::testing::heap_counter_is_live());
+  LONGS_EQUAL(20, solved);
+  UNSIGNED_LONGS_EQUAL(0, counts.allocations());
+}

@@ -1,0 +1,189 @@
+// The generated stage-2 (robot SRBD) solver against the reference solver and the rules of
+// docs/solver.md: friction pyramids, swing feet fixed to zero, contacts changing along the
+// horizon and between solves.
+#include "test/mpc/qp_test_support.hpp"
+
+#include "alloc_counter.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+#include <array>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <vector>
+
+using locopush::mpc::QpOptions;
+using locopush::mpc::QpResult;
+using locopush::mpc::QpStatus;
+using locopush::mpc::WarmStart;
+namespace s2 = locopush::mpc::stage2;
+namespace t = locopush::test;
+
+namespace {
+
+t::OcpProblem stage2_problem(int i) {
+  return t::random_stage2(20000 + static_cast<std::uint64_t>(i), static_cast<t::Stage2Variant>(i % 4));
+}
+
+}  // namespace
+
+TEST_GROUP(Stage2Qp) {
+  std::unique_ptr<s2::Problem> problem = std::make_unique<s2::Problem>();
+  std::unique_ptr<s2::Workspace> ws = std::make_unique<s2::Workspace>();
+
+  void load(const t::OcpProblem& o) { CHECK_TRUE(t::to_stage2(o, *problem)); }
+  QpResult solve(const QpOptions& options = QpOptions{}) { return ws->solve(*problem, options); }
+};
+
+TEST(Stage2Qp, MatchesTheReferenceOnAThousandRandomProblemsOfEveryVariant) {
+  const t::ReferenceComparison c = t::compare_with_reference<s2::Problem, s2::Workspace>(
+      t::kRandomProblemCount, stage2_problem,
+      [](const t::OcpProblem& o, s2::Problem& p) { return t::to_stage2(o, p); });
+  c.print("stage 2 (nominal, many active friction rows, changing contacts, four stance)");
+  STRCMP_EQUAL("", c.first_failure.c_str());
+  CHECK_TRUE(c.passed());
+  CHECK_TRUE(c.reference_solved >= c.problems * 99 / 100);
+  CHECK_TRUE(c.max_relative_objective_error <= t::kObjectiveTolerance);
+  CHECK_TRUE(c.max_violation <= t::kViolationTolerance);
+}
+
+TEST(Stage2Qp, EliminatesSwingFeetFromTheNewtonStep) {
+  const t::OcpProblem o = t::random_stage2(7, t::Stage2Variant::ChangingContacts);
+  load(o);
+  CHECK_TRUE(solve().status == QpStatus::Solved);
+  const std::vector<std::array<bool, 4>> stance = t::stage2_stance(o);
+  for (int k = 0; k < s2::N; ++k) {
+    int feet = 0;
+    for (bool st : stance[static_cast<std::size_t>(k)]) feet += st ? 1 : 0;
+    LONGS_EQUAL(3 * feet, ws->free_inputs(k));
+    for (int i = 0; i < 4; ++i) {
+      if (stance[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)]) continue;
+      for (int j = 0; j < 3; ++j) DOUBLES_EQUAL(0.0, ws->input(k)(3 * i + j), 0.0);
+    }
+  }
+}
+
+TEST(Stage2Qp, ReportsContradictoryForceBoundsAsPrimalInfeasible) {
+  for (int seed = 0; seed < 20; ++seed) {
+    load(t::make_infeasible(stage2_problem(seed), t::InfeasibleKind::ContradictoryInputBounds, seed));
+    CHECK_TRUE(solve().status == QpStatus::PrimalInfeasible);
+  }
+  // f_min > f_max on one stance foot, written out.
+  load(t::random_stage2(3, t::Stage2Variant::FourStance));
+  problem->lbu[4][2] = 90.0;
+  problem->ubu[4][2] = 80.0;
+  CHECK_TRUE(solve().status == QpStatus::PrimalInfeasible);
+}
+
+TEST(Stage2Qp, ReportsContradictoryFrictionRowBoundsAsPrimalInfeasible) {
+  for (int seed = 0; seed < 20; ++seed) {
+    load(t::make_infeasible(stage2_problem(seed), t::InfeasibleKind::ContradictoryRowBounds, seed));
+    CHECK_TRUE(solve().status == QpStatus::PrimalInfeasible);
+  }
+}
+
+TEST(Stage2Qp, RejectsABoundOnAFrictionRowSideTheSpecDoesNotDeclare) {
+  load(t::random_stage2(5, t::Stage2Variant::FourStance));
+  problem->lb[0][0] = -50.0;  // row 0 is "fx - mu fz <= 0": upper side only
+  CHECK_TRUE(solve().status == QpStatus::BadInput);
+}
+
+TEST(Stage2Qp, NeverClaimsSolvedWhenTheIterationCapIsTooSmall) {
+  for (int seed = 0; seed < 10; ++seed) {
+    load(stage2_problem(seed));
+    QpOptions options;
+    options.max_iterations = 2;
+    const QpResult r = solve(options);
+    CHECK_TRUE(r.status == QpStatus::IterationCap);
+    LONGS_EQUAL(2, r.iterations);
+    options.max_iterations = 0;
+    CHECK_TRUE(solve(options).status == QpStatus::IterationCap);
+  }
+  // The compile-time cap bounds any request.
+  load(stage2_problem(1));
+  QpOptions options;
+  options.max_iterations = 1000000;
+  CHECK_TRUE(solve(options).iterations <= s2::Structure::kMaxIterations);
+}
+
+TEST(Stage2Qp, RejectsNanOrInfInEveryDataFieldBeforeAnyArithmetic) {
+  load(stage2_problem(2));
+  const s2::Problem good = *problem;
+  std::vector<std::function<double&(s2::Problem&)>> fields = {
+      [](s2::Problem& p) -> double& { return p.x0(5); },
+      [](s2::Problem& p) -> double& { return p.A[3](2, 7); },
+      [](s2::Problem& p) -> double& { return p.B[9](11, 4); },
+      [](s2::Problem& p) -> double& { return p.c[0](12); },
+      [](s2::Problem& p) -> double& { return p.Q[s2::N](3); },
+      [](s2::Problem& p) -> double& { return p.Q[1](0); },
+      [](s2::Problem& p) -> double& { return p.R[6](8); },
+      [](s2::Problem& p) -> double& { return p.q[4](9); },
+      [](s2::Problem& p) -> double& { return p.r[2](1); },
+      [](s2::Problem& p) -> double& { return p.D[5][s2::d_index(13, 11)]; },
+      [](s2::Problem& p) -> double& { return p.lb[7][1]; },
+      [](s2::Problem& p) -> double& { return p.ub[8][0]; },
+      [](s2::Problem& p) -> double& { return p.lbu[1][2]; },
+      [](s2::Problem& p) -> double& { return p.ubu[9][11]; },
+  };
+  const double bad[] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
+                        -std::numeric_limits<double>::infinity()};
+  for (const auto& field : fields) {
+    for (double value : bad) {
+      *problem = good;
+      field(*problem) = value;
+      const QpResult r = solve();
+      CHECK_TRUE(r.status == QpStatus::BadInput);
+      LONGS_EQUAL(0, r.iterations);
+    }
+  }
+  // And a good problem still solves in the same workspace afterwards.
+  *problem = good;
+  CHECK_TRUE(solve().status == QpStatus::Solved);
+}
+
+TEST(Stage2Qp, WarmStartNeedsFewerIterationsThanColdStartOnAClosedLoopSequence) {
+  const std::vector<t::OcpProblem> sequence = t::stage2_sequence(11, t::kSequenceLength);
+  long cold = 0;
+  long warm = 0;
+  QpOptions warm_options;
+  warm_options.warm_start = WarmStart::Warm;
+  warm_options.shift_steps = t::kSolvePeriod / t::kStageDt;
+  auto cold_ws = std::make_unique<s2::Workspace>();
+  for (const t::OcpProblem& o : sequence) {
+    load(o);
+    const QpResult rc = cold_ws->solve(*problem, QpOptions{});
+    const QpResult rw = solve(warm_options);
+    CHECK_TRUE(rc.status == QpStatus::Solved);
+    CHECK_TRUE(rw.status == QpStatus::Solved);
+    CHECK_TRUE(t::relative_difference(rw.objective, rc.objective) < 1e-7);
+    cold += rc.iterations;
+    warm += rw.iterations;
+  }
+  const double n = static_cast<double>(sequence.size());
+  std::printf("\n  stage 2 closed-loop sequence: %.2f iterations cold, %.2f warm (average)\n",
+              static_cast<double>(cold) / n, static_cast<double>(warm) / n);
+  CHECK_TRUE(warm < cold);
+}
+
+TEST(Stage2Qp, SolvesWithoutTouchingTheHeap) {
+  const std::vector<t::OcpProblem> sequence = t::stage2_sequence(5, 20);
+  std::vector<std::unique_ptr<s2::Problem>> problems;
+  for (const t::OcpProblem& o : sequence) {
+    problems.push_back(std::make_unique<s2::Problem>());
+    CHECK_TRUE(t::to_stage2(o, *problems.back()));
+  }
+  QpOptions options;
+  options.warm_start = WarmStart::Warm;
+  locopush::testing::HeapCounts counts;
+  int solved = 0;
+  {
+    locopush::testing::HeapWindow window;
+    for (const auto& p : problems) solved += ws->solve(*p, options).status == QpStatus::Solved ? 1 : 0;
+    counts = window.counts();
+  }
+  CHECK_TRUE(locopush::testing::heap_counter_is_live());
+  LONGS_EQUAL(20, solved);
+  UNSIGNED_LONGS_EQUAL(0, counts.allocations());
+  UNSIGNED_LONGS_EQUAL(0, counts.frees);
+}
