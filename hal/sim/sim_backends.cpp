@@ -47,6 +47,11 @@ void SimMotorBus::deliver(const MotorStates& replies, TimeUs now_us) {
     }
     pending_[j] = replies.joint[j];
     pending_[j].stamp_us = now_us;
+    if (corrupt_[j]) {
+      // A quiet NaN without arithmetic: the pattern 0x7ff8... (no floating-point flag raised).
+      pending_[j].q = __builtin_nan("");
+      corrupt_[j] = false;
+    }
     fresh_[j] = true;
   }
 }

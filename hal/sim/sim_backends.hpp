@@ -49,6 +49,10 @@ class SimMotorBus final : public MotorBus {
   void set_motor_fault(int joint, bool fault);
   /// Fault injection: the bus goes off (receive reports DeviceError, nothing is sent).
   void set_bus_off(bool off) { bus_off_ = off; }
+  /// Fault injection: the next reply of `joint` carries a NaN position.
+  void corrupt_next_reply(int joint) {
+    if (joint >= 0 && joint < kNumJoints) corrupt_[joint] = true;
+  }
 
  private:
   JointLimits limits_;
@@ -60,6 +64,7 @@ class SimMotorBus final : public MotorBus {
   JointState pending_[kNumJoints]{};
   bool fresh_[kNumJoints] = {};
   bool fault_[kNumJoints] = {};
+  bool corrupt_[kNumJoints] = {};
   TimeUs drop_until_us_[kNumJoints] = {};
 };
 

@@ -90,6 +90,7 @@ TEST(ClosedLoop, MocapBlackoutHoldsThenResumes) {
   advance(*loop, 3 * kSecond + 150000);
   CHECK(loop->firmware().mode() == Mode::Hold);
   CHECK_EQUAL(1u, loop->firmware().supervisor().fault_count(Fault::MocapStale));
+  CHECK_TRUE(loop->all_commands_valid());
   // Samples come back at 3.2 s (+ latency); 100 ms of healthy mocap later the walk resumes.
   advance(*loop, 3 * kSecond + 450000);
   CHECK(loop->firmware().mode() == Mode::Approach || loop->firmware().mode() == Mode::Push);
@@ -116,10 +117,35 @@ TEST(ClosedLoop, MissingMotorRepliesForMoreThanTwoMillisecondsDamp) {
   advance(*loop, loop->now_us() + 3000);
   CHECK(loop->firmware().mode() == Mode::Damping);
   CHECK_EQUAL(1u, loop->firmware().supervisor().fault_count(Fault::MotorTimeout));
+  CHECK_TRUE(loop->all_commands_valid());
   for (const hal::JointCommand& j : loop->firmware().commands().joint) {
     DOUBLES_EQUAL(0.0, j.kp, 0.0);
     DOUBLES_EQUAL(0.0, j.tau_ff, 0.0);
   }
+}
+
+TEST(ClosedLoop, AnImuStallDamps) {
+  sim::ClosedLoopConfig c = straight_config(1.0, 0.0);
+  c.plant.imu.stall_from_us = 2500000;
+  c.plant.imu.stall_until_us = 2600000;
+  start(c);
+  advance(*loop, 2500000 + 5000);
+  CHECK(loop->firmware().mode() != Mode::Damping);  // 5 ms without a sample is tolerated
+  advance(*loop, 2500000 + 8000);
+  CHECK(loop->firmware().mode() == Mode::Damping);
+  CHECK_EQUAL(1u, loop->firmware().supervisor().fault_count(Fault::ImuStale));
+  CHECK_TRUE(loop->all_commands_valid());
+}
+
+TEST(ClosedLoop, ANaNMotorReplyIsRejectedAndTheLastGoodOneKept) {
+  start(straight_config(1.0, 0.0));
+  advance(*loop, 2 * kSecond);
+  loop->bus().corrupt_next_reply(5);
+  advance(*loop, loop->now_us() + 1000);
+  CHECK_EQUAL(1u, loop->firmware().counters().motor_states_rejected);
+  advance(*loop, loop->now_us() + 100000);
+  CHECK(loop->firmware().mode() != Mode::Damping);  // the next replies are good again
+  CHECK_TRUE(loop->all_commands_valid());
 }
 
 TEST(ClosedLoop, BusOffDamps) {
@@ -129,6 +155,7 @@ TEST(ClosedLoop, BusOffDamps) {
   advance(*loop, loop->now_us() + 5000);
   CHECK(loop->firmware().mode() == Mode::Damping);
   CHECK_EQUAL(1u, loop->firmware().supervisor().fault_count(Fault::BusOff));
+  CHECK_TRUE(loop->all_commands_valid());
 }
 
 TEST(ClosedLoop, AMotorErrorFlagDamps) {
@@ -138,6 +165,7 @@ TEST(ClosedLoop, AMotorErrorFlagDamps) {
   advance(*loop, loop->now_us() + 5000);
   CHECK(loop->firmware().mode() == Mode::Damping);
   CHECK_EQUAL(1u, loop->firmware().supervisor().fault_count(Fault::MotorFault));
+  CHECK_TRUE(loop->all_commands_valid());
 }
 
 TEST(ClosedLoop, ForcedSolverFailuresFallBackThreeTimesThenHold) {
@@ -152,6 +180,7 @@ TEST(ClosedLoop, ForcedSolverFailuresFallBackThreeTimesThenHold) {
   advance(*loop, loop->now_us() + 30000);
   CHECK(loop->firmware().mode() == Mode::Hold);
   CHECK_EQUAL(1u, loop->firmware().supervisor().fault_count(Fault::SolverFailed));
+  CHECK_TRUE(loop->all_commands_valid());
 }
 
 TEST(ClosedLoop, TenThousandTicksOfTheWholeStackAllocateNothing) {
