@@ -39,9 +39,9 @@ struct LocoMpcParams {
   double gravity_mps2 = 9.81;
   double solve_period_s = 0.003;
   // Diagonal Q: roll, pitch, yaw | px, py, pz | omega x, y, z | vx, vy, vz.
-  double q_roll_pitch = 30.0, q_yaw = 60.0;
-  double q_pxy = 400.0, q_pz = 150.0;
-  double q_omega = 1.0, q_omega_z = 2.0;
+  double q_roll_pitch = 100.0, q_yaw = 60.0;
+  double q_pxy = 800.0, q_pz = 600.0;
+  double q_omega = 5.0, q_omega_z = 2.0;
   double q_vxy = 10.0, q_vz = 5.0;
   double terminal_factor = 2.0;
   double r_force = 3e-5;

@@ -18,6 +18,9 @@ int main(int argc, char** argv) {
   if (getenv("QW")) cfg.firmware.stage2.q_omega = atof(getenv("QW"));
   if (getenv("QV")) cfg.firmware.stage2.q_vxy = atof(getenv("QV"));
   if (getenv("RF")) cfg.firmware.stage2.r_force = atof(getenv("RF"));
+  if (getenv("QZ")) cfg.firmware.stage2.q_pz = atof(getenv("QZ"));
+  if (getenv("S1D")) cfg.firmware.stage1.r_offset = atof(getenv("S1D"));
+  if (getenv("S1Y")) cfg.firmware.stage1.q_yaw = atof(getenv("S1Y"));
   cfg.firmware.supervisor.overrun_limit = 64;
   cfg.firmware.supervisor.overrun_window_ticks = 2;
   const control::Waypoint w[2] = {{0.48, 0.0, speed}, {6.48, 0.0, 0.0}};
