@@ -14,7 +14,9 @@ function(locopush_embedded_target target)
   target_compile_options(${target} PRIVATE
     -Wall -Wextra -Werror -Wshadow -Wnon-virtual-dtor -Wdouble-promotion
     -fno-exceptions -fno-rtti -fstack-usage)
-  target_compile_definitions(${target} PUBLIC EIGEN_NO_MALLOC)
+  # PRIVATE: the checks guard the library's own code; tests and host tools that link it may
+  # use dynamic Eigen.
+  target_compile_definitions(${target} PRIVATE EIGEN_NO_MALLOC)
 endfunction()
 
 # CppUTest comes through pkg-config: Debian's CMake package config for it is broken.
