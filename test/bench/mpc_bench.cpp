@@ -34,6 +34,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -230,6 +231,14 @@ int main(int argc, char** argv) {
   if (!parse(argc, argv, o)) {
     usage();
     return 2;
+  }
+  if (!o.dump_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(o.dump_dir, ec);
+    if (ec) {
+      std::fprintf(stderr, "mpc_bench: cannot create %s: %s\n", o.dump_dir.c_str(), ec.message().c_str());
+      return 2;
+    }
   }
 #ifndef LOCOPUSH_QP_PROFILE
   if (o.profile) {
