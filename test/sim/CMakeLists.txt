@@ -21,4 +21,4 @@ add_executable(sim_probe sim_probe.cpp)
 target_link_libraries(sim_probe PRIVATE locopush_closed_loop)
 
 locopush_add_test(NAME test_closed_loop SOURCES test_closed_loop.cpp LIBS locopush_closed_loop
-  LABELS closed_loop)
+  LABELS "closed_loop;unit")
