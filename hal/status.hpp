@@ -7,7 +7,7 @@ namespace locopush::hal {
 
 enum class Status : std::uint8_t {
   Ok = 0,
-  NoData,          ///< nothing new this tick (not an error by itself)
+  NoData,          ///< nothing arrived since the last call (not an error by itself)
   WouldBlock,      ///< the device queue is full; nothing was sent (counted)
   InvalidCommand,  ///< a command was non-finite or outside its range; nothing was sent
   BadFrame,        ///< a frame failed its checks (length, CRC, id); dropped and counted

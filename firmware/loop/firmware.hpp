@@ -70,7 +70,7 @@ struct FirmwareCounters {
   std::uint32_t stage2_solves = 0;         ///< force sets stage 2 solved
   std::uint32_t stage1_failures = 0;
   std::uint32_t stage2_failures = 0;
-  std::uint32_t plan_fallbacks = 0;         ///< previous plan shifted instead of a new one
+  std::uint32_t plan_fallbacks = 0;         ///< previous plan shifted in place of a fresh one
   std::uint32_t commands_refused = 0;       ///< the bus refused a command set
   std::uint32_t nonfinite_outputs = 0;
   std::uint32_t log_dropped = 0;
