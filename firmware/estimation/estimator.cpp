@@ -24,6 +24,13 @@ bool unit_quaternion(const double q[4], double tolerance) {
   return std::fabs(std::sqrt(n2) - 1.0) <= tolerance;
 }
 
+/// NonFinite or BadQuaternion for a pose no estimator may use, Accepted otherwise.
+SampleStatus check_pose(const hal::MocapPose& pose, double quat_tolerance) {
+  if (!all_finite(pose.position, 3) || !all_finite(pose.quat_wxyz, 4)) return SampleStatus::NonFinite;
+  if (!unit_quaternion(pose.quat_wxyz, quat_tolerance)) return SampleStatus::BadQuaternion;
+  return SampleStatus::Accepted;
+}
+
 Eigen::Matrix3d rotation_of(const double q[4]) {
   return Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
 }
@@ -125,13 +132,9 @@ SampleStatus RobotEstimator::on_imu(const hal::ImuSample& s) {
 }
 
 SampleStatus RobotEstimator::on_mocap(const hal::MocapPose& pose) {
-  if (!all_finite(pose.position, 3) || !all_finite(pose.quat_wxyz, 4)) {
+  if (const SampleStatus s = check_pose(pose, params_.max_quat_norm_error); s != SampleStatus::Accepted) {
     ++counters_.mocap_rejected;
-    return SampleStatus::NonFinite;
-  }
-  if (!unit_quaternion(pose.quat_wxyz, params_.max_quat_norm_error)) {
-    ++counters_.mocap_rejected;
-    return SampleStatus::BadQuaternion;
+    return s;
   }
   if (last_mocap_sample_us_ >= 0 && pose.sample_time_us <= last_mocap_sample_us_) {
     ++counters_.mocap_out_of_order;
@@ -235,13 +238,9 @@ void BoxEstimator::reset() {
 }
 
 SampleStatus BoxEstimator::on_mocap(const hal::MocapPose& pose) {
-  if (!all_finite(pose.position, 3) || !all_finite(pose.quat_wxyz, 4)) {
+  if (const SampleStatus s = check_pose(pose, params_.max_quat_norm_error); s != SampleStatus::Accepted) {
     ++counters_.mocap_rejected;
-    return SampleStatus::NonFinite;
-  }
-  if (!unit_quaternion(pose.quat_wxyz, params_.max_quat_norm_error)) {
-    ++counters_.mocap_rejected;
-    return SampleStatus::BadQuaternion;
+    return s;
   }
   if (valid_ && pose.sample_time_us <= last_sample_us_) {
     ++counters_.mocap_out_of_order;
