@@ -89,6 +89,8 @@ class Firmware {
   ConfigStatus configure(const FirmwareConfig& config, const control::Path& path);
   void set_controller(ControllerKind c) { config_.controller = c; }
   void request_stop() { stop_requested_ = true; }
+  /// Damping from the next tick on, whatever the mode (a program that exits ends here).
+  void request_damping() { supervisor_.request_damping(); }
 
   /// One minor frame: every task of the schedule due at this tick, in table order.
   void tick();

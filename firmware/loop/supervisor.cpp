@@ -71,6 +71,10 @@ Mode Supervisor::update(const SupervisorInput& in) {
   ++tick_;
   if (mode_ == Mode::Damping) return mode_;
   if (damping_fault(in)) return mode_;
+  if (damping_requested_) {
+    enter(Mode::Damping, in.now_us);
+    return mode_;
+  }
 
   // Mocap health: how long it has been fresh without a break.
   if (in.mocap_stale) {

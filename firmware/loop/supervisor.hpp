@@ -80,6 +80,8 @@ class Supervisor {
 
   /// Decides this tick's mode.
   Mode update(const SupervisorInput& in);
+  /// The program is ending: the next update() goes to Damping, from any mode (not a fault).
+  void request_damping() { damping_requested_ = true; }
 
   Mode mode() const { return mode_; }
   hal::TimeUs mode_since_us() const { return mode_since_us_; }
@@ -101,6 +103,7 @@ class Supervisor {
   Fault last_fault_ = Fault::Stop;
   bool has_fault_ = false;
   bool armed_ = false;  ///< motors and IMU have been seen: their timeouts count from now on
+  bool damping_requested_ = false;
   int plan_fallbacks_ = 0;
   hal::TimeUs mocap_healthy_since_us_ = -1;
   hal::TimeUs off_face_since_us_ = -1;
