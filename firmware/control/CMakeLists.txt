@@ -1,6 +1,7 @@
 # Controllers below and around the MPCs: gait, swing, leg control, MPC problem builders.
 add_library(locopush_control STATIC gait.cpp swing.cpp leg_control.cpp path.cpp
   contact_optimizer.cpp loco_mpc.cpp)
+target_sources(locopush_control PRIVATE path_csv.cpp)  # waypoint CSV parser (no I/O)
 target_include_directories(locopush_control PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(locopush_control PUBLIC locopush_model locopush_hal locopush_mpc Eigen3::Eigen)
 locopush_embedded_target(locopush_control)

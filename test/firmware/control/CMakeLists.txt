@@ -3,3 +3,4 @@ locopush_add_test(NAME test_swing_leg SOURCES test_swing_leg.cpp LIBS locopush_c
 locopush_add_test(NAME test_path SOURCES test_path.cpp LIBS locopush_control)
 locopush_add_test(NAME test_contact_optimizer SOURCES test_contact_optimizer.cpp LIBS locopush_control)
 locopush_add_test(NAME test_loco_mpc SOURCES test_loco_mpc.cpp LIBS locopush_control)
+locopush_add_test(NAME test_path_csv SOURCES test_path_csv.cpp LIBS locopush_control)
