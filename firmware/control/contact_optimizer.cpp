@@ -43,6 +43,18 @@ void box_reference_from_path(const Path& path, double s_ref_m, double dt_s, doub
   ref.at[N].yaw_rate_radps = ref.at[N - 1].yaw_rate_radps;
 }
 
+template <int N>
+bool steer_reference_to_path(BoxReference<N>& ref, double lateral_error_m, double lookahead_m,
+                             double max_rad) {
+  if (!std::isfinite(lateral_error_m) || !std::isfinite(lookahead_m) || !std::isfinite(max_rad) ||
+      lookahead_m <= 0.0 || max_rad < 0.0) {
+    return false;
+  }
+  const double delta = std::clamp(-std::atan(lateral_error_m / lookahead_m), -max_rad, max_rad);
+  for (int k = 0; k <= N; ++k) ref.at[k].yaw_rad += delta;
+  return true;
+}
+
 template <class Qp>
 void ContactOptimizer<Qp>::configure(const BoxParams& box, const ContactOptimizerParams& params) {
   box_ = box;
@@ -184,6 +196,8 @@ PlanStatus ContactOptimizer<Qp>::solve(const BoxPlanarState& x0, const Reference
 
 template void box_reference_from_path<Stage1Qp::N>(const Path&, double, double, double,
                                                    BoxReference<Stage1Qp::N>&, double, double);
+template bool steer_reference_to_path<Stage1Qp::N>(BoxReference<Stage1Qp::N>&, double, double,
+                                                   double);
 template class ContactOptimizer<Stage1Qp>;
 template class ContactOptimizer<Stage1Dt3msQp>;
 

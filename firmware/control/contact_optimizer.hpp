@@ -46,11 +46,15 @@ struct ContactOptimizerParams {
   double v_eps_mps = 0.02;     ///< below this speed friction is assumed to oppose e1
   double solve_period_s = 0.003;
   // Weights (diagonal Q and R); a table a user may retune at run time.
-  double q_yaw = 40.0, q_pos = 300.0, q_yaw_rate = 1.0, q_vel = 20.0;
+  double q_yaw = 200.0, q_pos = 1000.0, q_yaw_rate = 1.0, q_vel = 20.0;
   double terminal_factor = 3.0;   ///< Q_N = terminal_factor * Q
   double r_force = 2e-3;          ///< on (f_c - mu m g)
   double r_offset = 2.0;          ///< on d
   double r_offset_change = 5.0;   ///< on d_k - (previous plan's d_k)
+  // Cross-track guidance (docs/model-notes.md): the heading reference turns toward the path by
+  // atan(lateral error / lookahead), at most max_heading_correction_rad.
+  double guidance_lookahead_m = 0.45;
+  double max_heading_correction_rad = 0.35;
 };
 
 /// The reference the box should follow over the horizon, k = 0..N (k = 0 is now).
@@ -68,6 +72,15 @@ template <int N>
 void box_reference_from_path(const Path& path, double s_ref_m, double dt_s, double yaw_near_rad,
                              BoxReference<N>& ref, double speed_now_mps = -1.0,
                              double accel_mps2 = 0.0);
+
+/// Turns the reference's heading toward the path: a box `lateral_error_m` to the left of the
+/// path (negative: to the right) is asked to head back at atan(lateral_error / lookahead) to
+/// the tangent, clamped to +-max_rad. The horizon's short (0.3 s) view cannot see that a
+/// lateral offset is only removed by yawing the box, so without this term it keeps the offset.
+/// Non-finite or non-positive arguments leave the reference unchanged (returns false).
+template <int N>
+bool steer_reference_to_path(BoxReference<N>& ref, double lateral_error_m, double lookahead_m,
+                             double max_rad);
 
 enum class PlanStatus : std::uint8_t { Ok, SolverFailed, BadInput };
 
@@ -91,6 +104,8 @@ class ContactOptimizer {
   const BoxParams& box() const { return box_; }
   const ContactOptimizerParams& params() const { return params_; }
   void reset() { have_plan_ = false; }
+  /// WCET hook: 0 runs every solve to the iteration cap (RiccatiIpm::set_tolerance_scale).
+  void set_qp_tolerance_scale(double scale) { workspace_.set_tolerance_scale(scale); }
 
   /// Plans from the box state x0 toward the reference. On success `plan` holds the new plan
   /// and it becomes the linearisation point of the next solve.

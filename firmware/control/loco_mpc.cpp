@@ -27,6 +27,20 @@ Matrix3d rot_z(double yaw) {
   return r;
 }
 
+Matrix3d rot_y(double pitch) {
+  const double c = std::cos(pitch), s = std::sin(pitch);
+  Matrix3d r;
+  r << c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c;
+  return r;
+}
+
+Matrix3d rot_x(double roll) {
+  const double c = std::cos(roll), s = std::sin(roll);
+  Matrix3d r;
+  r << 1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c;
+  return r;
+}
+
 Matrix3d skew(const Vector3d& v) {
   Matrix3d m;
   m << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
@@ -116,6 +130,11 @@ void LocoMpc<Qp>::build(const Input& in, Output& out) {
   }
   out.reference[N].template segment<4>(8) = out.reference[N - 1].template segment<4>(8);
 
+  // Trunk origin to the contact point on the head, world axes, at the attitude measured now.
+  const Vector3d head_lever =
+      rot_z(in.x0.rpy_rad.z()) * rot_y(in.x0.rpy_rad.y()) * rot_x(in.x0.rpy_rad.x()) *
+      Vector3d(robot_.head_reach_m, 0.0, 0.0);
+
   bool lifted[kNumLegs] = {false, false, false, false};
   for (int k = 0; k < N; ++k) {
     const Vec13& ref = out.reference[k];
@@ -135,8 +154,13 @@ void LocoMpc<Qp>::build(const Input& in, Output& out) {
     Mat13x12 Bc = Mat13x12::Zero();
     Vec13 cc = Vec13::Zero();
     const double box_yaw = in.plan.box[k].yaw_rad;
-    cc(9) = -(in.plan.f_c_N[k] / m) * std::cos(box_yaw);
-    cc(10) = -(in.plan.f_c_N[k] / m) * std::sin(box_yaw);
+    const Vector3d reaction(-in.plan.f_c_N[k] * std::cos(box_yaw), -in.plan.f_c_N[k] * std::sin(box_yaw),
+                            0.0);
+    cc.template segment<3>(9) = reaction / m;
+    // The reaction acts at the head, not at the centre of mass: its moment about the trunk,
+    // with the head where the present attitude puts it (a nose-down trunk lowers the head, and
+    // the push then pitches it further down: left out, that moment tipped the trunk 0.5 rad).
+    cc.template segment<3>(6) = I_world_inv * head_lever.cross(reaction);
 
     for (int i = 0; i < kNumLegs; ++i) {
       const bool stance = in.contact[k][i];

@@ -39,8 +39,8 @@ struct LocoMpcParams {
   double gravity_mps2 = 9.81;
   double solve_period_s = 0.003;
   // Diagonal Q: roll, pitch, yaw | px, py, pz | omega x, y, z | vx, vy, vz.
-  double q_roll_pitch = 100.0, q_yaw = 60.0;
-  double q_pxy = 800.0, q_pz = 600.0;
+  double q_roll_pitch = 1000.0, q_yaw = 1000.0;
+  double q_pxy = 300.0, q_pz = 600.0;
   double q_omega = 5.0, q_omega_z = 2.0;
   double q_vxy = 10.0, q_vz = 5.0;
   double terminal_factor = 2.0;
@@ -98,6 +98,8 @@ class LocoMpc {
   void configure(const RobotParams& robot, const BoxParams& box, const LocoMpcParams& params);
   const LocoMpcParams& params() const { return params_; }
   void reset() { have_solution_ = false; }
+  /// WCET hook: 0 runs every solve to the iteration cap (RiccatiIpm::set_tolerance_scale).
+  void set_qp_tolerance_scale(double scale) { workspace_.set_tolerance_scale(scale); }
 
   LocoStatus solve(const Input& in, Output& out);
 

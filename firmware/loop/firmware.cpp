@@ -100,6 +100,7 @@ void Firmware<S1, S2>::tick() {
     const std::int64_t ns = cpu_now_ns() - start;
     const std::uint32_t us = static_cast<std::uint32_t>(ns > 0 ? (ns + 500) / 1000 : 0);
     stats_[static_cast<int>(t.id)].record(us, t.budget_us);
+    stats_[static_cast<int>(t.id)].last_ns = ns > 0 ? ns : 0;
     if (us > t.budget_us) overrun_ = true;
     if (t.id == TaskId::Stage1) stage1_us_ = static_cast<float>(ns * 1e-3);
     if (t.id == TaskId::Stage2) stage2_us_ = static_cast<float>(ns * 1e-3);
@@ -294,6 +295,14 @@ void Firmware<S1, S2>::stage1() {
     x0.yaw_rate_radps = box_.yaw_rate_radps;
     x0.vx_mps = box_.vx_mps;
     x0.vy_mps = box_.vy_mps;
+    {
+      // Lateral error of the box to the path at its own projection, left positive.
+      const control::PathPoint on = path_.at(s_box);
+      const double lateral = -std::sin(on.heading_rad) * (box_.x_m - on.x_m) +
+                             std::cos(on.heading_rad) * (box_.y_m - on.y_m);
+      control::steer_reference_to_path<N1>(reference_, lateral, config_.stage1.guidance_lookahead_m,
+                                           config_.stage1.max_heading_correction_rad);
+    }
     control::PlanStatus st = stage1_.solve(x0, reference_, plan1_);
     if (injected_failures_ > 0) {
       --injected_failures_;
