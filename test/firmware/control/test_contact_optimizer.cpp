@@ -151,3 +151,34 @@ TEST(ContactOptimizer, LiteralThreeMillisecondVariantPlansTheSameWay) {
   CHECK(fast.solve(s.x0, s.ref, p3) == PlanStatus::Ok);
   CHECK_TRUE(p3.d_m[0] > 0.0);
 }
+
+TEST(ContactOptimizer, GuidanceTurnsTheHeadingBackTowardThePath) {
+  StraightPush s(0.3);
+  BoxReference<N> left = s.ref, right = s.ref, far = s.ref;
+  // 10 cm left of the path with a 0.45 m lookahead: head back at -atan(0.10 / 0.45) = -0.219 rad.
+  CHECK_TRUE(steer_reference_to_path<N>(left, 0.10, 0.45, 0.35));
+  CHECK_TRUE(steer_reference_to_path<N>(right, -0.10, 0.45, 0.35));
+  CHECK_TRUE(steer_reference_to_path<N>(far, 2.0, 0.45, 0.35));
+  for (int k = 0; k <= N; ++k) {
+    DOUBLES_EQUAL(s.ref.at[k].yaw_rad - 0.2187, left.at[k].yaw_rad, 1e-4);
+    DOUBLES_EQUAL(s.ref.at[k].yaw_rad + 0.2187, right.at[k].yaw_rad, 1e-4);
+    DOUBLES_EQUAL(s.ref.at[k].yaw_rad - 0.35, far.at[k].yaw_rad, 1e-12);  // clamped
+    DOUBLES_EQUAL(s.ref.at[k].x_m, left.at[k].x_m, 0.0);  // positions stay on the path
+    DOUBLES_EQUAL(s.ref.at[k].y_m, left.at[k].y_m, 0.0);
+  }
+  // A box left of the path, heading along it, is planned to yaw right (clockwise).
+  s.x0.y_m = 0.10;
+  CHECK(opt.solve(s.x0, left, plan) == PlanStatus::Ok);
+  CHECK_TRUE(plan.predicted[N].yaw_rad < -0.005);
+}
+
+TEST(ContactOptimizer, GuidanceRefusesBadArgumentsAndLeavesTheReference) {
+  StraightPush s(0.3);
+  BoxReference<N> r = s.ref;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  CHECK_FALSE(steer_reference_to_path<N>(r, nan, 0.45, 0.35));
+  CHECK_FALSE(steer_reference_to_path<N>(r, 0.1, 0.0, 0.35));
+  CHECK_FALSE(steer_reference_to_path<N>(r, 0.1, -1.0, 0.35));
+  CHECK_FALSE(steer_reference_to_path<N>(r, 0.1, 0.45, nan));
+  for (int k = 0; k <= N; ++k) DOUBLES_EQUAL(s.ref.at[k].yaw_rad, r.at[k].yaw_rad, 0.0);
+}

@@ -192,3 +192,23 @@ TEST(LocoMpc, LiteralThreeMillisecondVariantSolves) {
   CHECK_TRUE(force_sum(o, 0).z() > 0.5 * s.robot.mass_kg * params.gravity_mps2);
   CHECK_TRUE(force_sum(o, 0).x() > 0.0);
 }
+
+TEST(LocoMpc, TheReactionAtAHeadBelowTheCentreOfMassPitchesTheTrunkDown) {
+  // Level trunk: the head is at the centre of mass's height, the push has no pitching moment.
+  SteadyPush level(0.3, 40.0, 0.0, GaitType::Stand);
+  CHECK(mpc.solve(level.in, out) == LocoStatus::Ok);
+  const double dt = Stage2Qp::kDt;
+  DOUBLES_EQUAL(0.0, mpc.problem().c[0](7), 1e-12);
+  // Nose down by 0.2 rad: the head sits 0.28 sin(0.2) m below it, and 40 N pushing back there
+  // is a nose-down moment 0.28 * 40 * sin(0.2) N m about y (omega_y grows by that / I_yy).
+  SteadyPush pitched(0.3, 40.0, 0.0, GaitType::Stand);
+  pitched.in.x0.rpy_rad.y() = 0.2;
+  CHECK(mpc.solve(pitched.in, out) == LocoStatus::Ok);
+  const double expected = dt * 0.28 * 40.0 * std::sin(0.2) / 0.0565;
+  DOUBLES_EQUAL(expected, mpc.problem().c[0](7), 1e-9);
+  // No push, no moment, whatever the attitude.
+  SteadyPush idle(0.0, 0.0, 0.0, GaitType::Stand);
+  idle.in.x0.rpy_rad.y() = 0.2;
+  CHECK(mpc.solve(idle.in, out) == LocoStatus::Ok);
+  DOUBLES_EQUAL(0.0, mpc.problem().c[0](7), 1e-12);
+}
