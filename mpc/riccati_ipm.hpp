@@ -100,6 +100,11 @@ class RiccatiIpm {
   const VecU& input(int k) const { return u_[k]; }  ///< u_k, k = 0..N-1 (fixed inputs included)
   int free_inputs(int k) const { return m_[k]; }    ///< m_k of the last solve
 
+  /// Convergence needs the residuals within the tolerances times this (1 by default). 0 makes
+  /// every solve run to its iteration cap: the hook the WCET report measures the worst path
+  /// with. Negative or NaN counts as 0.
+  void set_tolerance_scale(double scale) { tolerance_scale_ = scale > 0.0 ? scale : 0.0; }
+
  private:
   enum class Rhs : std::uint8_t { Affine, Corrector };
 
@@ -192,6 +197,8 @@ class RiccatiIpm {
   VecU v_[N];   ///< L^{-1} (r + B'h), first m_k entries
   MatXX P_[2];  ///< cost-to-go Hessians, rolling over two steps
 
+  double tolerance_scale_ = 1.0;
+
   // ---- structure of this solve ----
   std::int8_t free_[N][NU];
   std::int8_t m_[N];
@@ -256,10 +263,10 @@ QpResult RiccatiIpm<St>::solve(const Problem& p, const QpOptions& options) {
     m = evaluate(p);
     // Converged: stationarity relative to the size of the gradients, primal residuals
     // relative to the size of the iterate, and a duality gap (n mu) relative to the cost.
-    result.tolerances.stationarity = St::kTolStationarity * (1.0 + m.gradient_scale);
-    result.tolerances.primal = St::kTolPrimal * (1.0 + m.primal_scale);
-    result.tolerances.complementarity =
-        St::kTolGap * (1.0 + std::fabs(objective(p))) / (n_active_ > 0 ? n_active_ : 1);
+    result.tolerances.stationarity = tolerance_scale_ * St::kTolStationarity * (1.0 + m.gradient_scale);
+    result.tolerances.primal = tolerance_scale_ * St::kTolPrimal * (1.0 + m.primal_scale);
+    result.tolerances.complementarity = tolerance_scale_ * St::kTolGap *
+                                        (1.0 + std::fabs(objective(p))) / (n_active_ > 0 ? n_active_ : 1);
     if (m.stationarity <= result.tolerances.stationarity && m.primal <= result.tolerances.primal &&
         m.mu <= result.tolerances.complementarity) {
       status = QpStatus::Solved;

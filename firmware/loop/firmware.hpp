@@ -112,6 +112,15 @@ class Firmware {
 
   /// Forces the next `count` MPC solves to be treated as failed (fault injection for tests).
   void inject_solver_failures(int count) { injected_failures_ = count; }
+  /// WCET measurement: while on, both stages' solvers ignore convergence and every solve runs
+  /// to the iteration cap (and reports IterationCap, which the firmware handles as a failure).
+  void force_solver_iteration_cap(bool on) {
+    stage1_.set_qp_tolerance_scale(on ? 0.0 : 1.0);
+    stage2_.set_qp_tolerance_scale(on ? 0.0 : 1.0);
+  }
+  /// The stages, read-only (the WCET report re-solves their last problems).
+  const control::ContactOptimizer<Stage1>& stage1_optimizer() const { return stage1_; }
+  const control::LocoMpc<Stage2>& stage2_mpc() const { return stage2_; }
 
  private:
   void run(TaskId id);

@@ -15,6 +15,7 @@ struct TaskStats {
 
   std::uint64_t runs = 0;
   std::uint32_t last_us = 0;
+  std::int64_t last_ns = 0;  ///< the last run unrounded [ns] (set by the executive)
   std::uint32_t min_us = UINT32_MAX;
   std::uint32_t max_us = 0;
   std::uint64_t total_us = 0;
