@@ -9,11 +9,14 @@ endif()
 
 # Flags for code that runs on the robot: firmware/, hal/, mpc/ and generated solvers.
 # No exceptions, no RTTI, warnings are errors, Eigen may never touch the heap, and every
-# function's stack use is written next to its object file (*.su) for the WCET report.
+# function's stack use is written next to its object file (*.su, and the call graph *.ci with GCC)
+# for the WCET report.
 function(locopush_embedded_target target)
   target_compile_options(${target} PRIVATE
     -Wall -Wextra -Werror -Wshadow -Wnon-virtual-dtor -Wdouble-promotion
-    -fno-exceptions -fno-rtti -fstack-usage)
+    -fno-exceptions -fno-rtti -fstack-usage
+    # GCC also writes each object's call graph with stack sizes (*.ci): the WCET report walks it.
+    $<$<CXX_COMPILER_ID:GNU>:-fcallgraph-info=su>)
   # PRIVATE: the checks guard the library's own code; tests and host tools that link it may
   # use dynamic Eigen.
   target_compile_definitions(${target} PRIVATE EIGEN_NO_MALLOC)
