@@ -1,0 +1,35 @@
+# The simulator's command line: scenarios, runs, metrics, files (locopush_scenarios), the
+# locopush_sim and locopush_compare programs, their plot scripts, and their tests.
+add_library(locopush_scenarios STATIC scenario.cpp sim_files.cpp app_paths.cpp)
+target_link_libraries(locopush_scenarios PUBLIC locopush_closed_loop locopush_alloc_counter)
+target_compile_options(locopush_scenarios PRIVATE -Wall -Wextra -Wshadow)
+set_source_files_properties(app_paths.cpp PROPERTIES
+  COMPILE_DEFINITIONS "LOCOPUSH_APP_SOURCE_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}\"")
+
+# The programs, in build/<preset>/bin with their plot scripts beside them. They link the heap
+# counter's --wrap (through locopush_scenarios) and its operator new, as the tests do, so
+# metrics.json's heap_allocs_after_init counts every heap call of the tick loop.
+foreach(prog locopush_sim locopush_compare)
+  add_executable(${prog} ${prog}.cpp $<TARGET_OBJECTS:locopush_alloc_counter_new>)
+  target_link_libraries(${prog} PRIVATE locopush_scenarios)
+  target_compile_options(${prog} PRIVATE -Wall -Wextra -Wshadow)
+  set_target_properties(${prog} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+endforeach()
+foreach(script plot_run.py plot_compare.py)
+  configure_file(${script} ${CMAKE_BINARY_DIR}/bin/${script} COPYONLY)
+endforeach()
+
+locopush_add_test(NAME test_sim_files SOURCES test_sim_files.cpp LIBS locopush_scenarios)
+locopush_add_test(NAME test_sim_metrics SOURCES test_sim_metrics.cpp LIBS locopush_scenarios)
+
+# The programs themselves: a short run writes complete files; bad input exits 2 naming the line.
+find_program(LOCOPUSH_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(LOCOPUSH_PYTHON3 AND NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME locopush_sim_smoke
+    COMMAND ${LOCOPUSH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_sim_cli.py smoke
+            $<TARGET_FILE:locopush_sim> ${CMAKE_CURRENT_BINARY_DIR}/smoke)
+  add_test(NAME locopush_sim_bad_input
+    COMMAND ${LOCOPUSH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_sim_cli.py bad-input
+            $<TARGET_FILE:locopush_sim> ${CMAKE_CURRENT_BINARY_DIR}/bad_input)
+  set_tests_properties(locopush_sim_smoke locopush_sim_bad_input PROPERTIES LABELS tool)
+endif()

@@ -1,0 +1,2 @@
+#!/usr/bin/env python3
+"""Plots of one locopush_sim run (placeholder; replaced below)."""

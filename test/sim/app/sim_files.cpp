@@ -1,0 +1,567 @@
+#include "test/sim/app/sim_files.hpp"
+
+#include "firmware/control/path_csv.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+namespace locopush::app {
+
+namespace {
+
+std::string trim(const std::string& s) {
+  std::size_t a = 0, b = s.size();
+  while (a < b && (s[a] == ' ' || s[a] == '\t' || s[a] == '\r')) ++a;
+  while (b > a && (s[b - 1] == ' ' || s[b - 1] == '\t' || s[b - 1] == '\r')) --b;
+  return s.substr(a, b - a);
+}
+
+std::string strip_comment(const std::string& s) {
+  const std::size_t h = s.find('#');
+  return h == std::string::npos ? s : s.substr(0, h);
+}
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  for (std::size_t i = 0; i <= s.size(); ++i) {
+    if (i == s.size() || s[i] == sep) {
+      out.push_back(trim(s.substr(start, i - start)));
+      start = i + 1;
+    }
+  }
+  return out;
+}
+
+bool has_control_byte(const std::string& s) {
+  for (char c : s) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    if ((u < 0x20 && u != '\t' && u != '\r') || u == 0x7F) return true;
+  }
+  return false;
+}
+
+bool number(const std::string& s, double& v) {
+  return control::parse_decimal(s.data(), s.data() + s.size(), v);
+}
+
+std::string where(const std::string& label, int line) { return label + ":" + std::to_string(line) + ": "; }
+
+std::string normalise_key(std::string k) {
+  for (char& c : k) {
+    if (c == '_') c = '-';
+  }
+  return k;
+}
+
+std::string resolve(const std::string& base_dir, const std::string& file) {
+  if (base_dir.empty() || file.empty() || file[0] == '/') return file;
+  return base_dir + "/" + file;
+}
+
+std::string dir_of(const std::string& file) {
+  const std::size_t slash = file.rfind('/');
+  return slash == std::string::npos ? "." : file.substr(0, slash == 0 ? 1 : slash);
+}
+
+bool boolean(const std::string& s, bool& v) {
+  if (s == "true" || s == "1" || s == "yes" || s == "on") {
+    v = true;
+    return true;
+  }
+  if (s == "false" || s == "0" || s == "no" || s == "off") {
+    v = false;
+    return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+bool read_text_file(const std::string& file, std::string& text, std::string& error) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) {
+    error = file + ": cannot open the file";
+    return false;
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) {
+    error = file + ": cannot read the file";
+    return false;
+  }
+  text = ss.str();
+  return true;
+}
+
+bool parse_obstacles_csv(const std::string& text, const std::string& label, std::vector<sim::Obstacle>& out,
+                         std::string& error) {
+  static const char* kColumns[4] = {"cx_m", "cy_m", "half_x_m", "half_y_m"};
+  out.clear();
+  std::istringstream in(text);
+  std::string raw;
+  int line = 0;
+  bool header = false;
+  while (std::getline(in, raw)) {
+    ++line;
+    if (line == 1 && raw.compare(0, 3, "\xEF\xBB\xBF") == 0) raw.erase(0, 3);
+    if (has_control_byte(raw)) {
+      error = where(label, line) + "control character in the text";
+      return false;
+    }
+    const std::string s = trim(strip_comment(raw));
+    if (s.empty()) continue;
+    const std::vector<std::string> f = split(s, ',');
+    if (!header) {
+      if (f.size() != 4 || f[0] != kColumns[0] || f[1] != kColumns[1] || f[2] != kColumns[2] || f[3] != kColumns[3]) {
+        error = where(label, line) + "expected the header cx_m,cy_m,half_x_m,half_y_m";
+        return false;
+      }
+      header = true;
+      continue;
+    }
+    if (f.size() != 4) {
+      error = where(label, line) + "expected 4 fields: cx_m,cy_m,half_x_m,half_y_m";
+      return false;
+    }
+    double v[4];
+    for (int i = 0; i < 4; ++i) {
+      if (!number(f[i], v[i])) {
+        error = where(label, line) + kColumns[i] + " is not a finite number";
+        return false;
+      }
+    }
+    if (!(v[2] > 0.0) || !(v[3] > 0.0)) {
+      error = where(label, line) + "half_x_m and half_y_m must be > 0";
+      return false;
+    }
+    if (out.size() >= 1000) {
+      error = where(label, line) + "more than 1000 obstacles";
+      return false;
+    }
+    out.push_back({v[0], v[1], v[2], v[3]});
+  }
+  if (!header) {
+    error = where(label, line > 0 ? line : 1) + "no header line cx_m,cy_m,half_x_m,half_y_m";
+    return false;
+  }
+  return true;
+}
+
+bool parse_path_text(const std::string& text, const std::string& label, std::vector<control::Waypoint>& out,
+                     std::string& error) {
+  out.assign(control::Path::kMaxWaypoints, control::Waypoint{});
+  const control::PathCsvResult r =
+      control::parse_path_csv(text.data(), text.size(), out.data(), control::Path::kMaxWaypoints);
+  if (r.status != control::PathCsvStatus::Ok) {
+    error = where(label, r.line) + r.message;
+    out.clear();
+    return false;
+  }
+  out.resize(static_cast<std::size_t>(r.count));
+  return true;
+}
+
+bool is_flag(const std::string& key) {
+  const std::string k = normalise_key(key);
+  return k == "plot" || k == "quiet" || k == "help" || k == "overrun-hold";
+}
+
+bool apply_setting(SimOptions& o, const std::string& key_in, const std::string& value_in,
+                   const std::string& base_dir, std::string& error) {
+  const std::string key = normalise_key(key_in);
+  const std::string value = trim(value_in);
+  RunSpec& s = o.spec;
+  double v = 0.0;
+  auto bad = [&](const std::string& what) {
+    error = key + ": " + what;
+    return false;
+  };
+  auto num_in = [&](double lo, double hi, double& dst, const char* unit) {
+    if (!number(value, v)) return bad("'" + value + "' is not a number");
+    if (!(v >= lo && v <= hi)) {
+      char b[160];
+      std::snprintf(b, sizeof(b), "%s is out of range [%g, %g] %s", value.c_str(), lo, hi, unit);
+      return bad(b);
+    }
+    dst = v;
+    return true;
+  };
+  auto flag = [&](bool& dst) {
+    if (value.empty()) {
+      dst = true;
+      return true;
+    }
+    if (!boolean(value, dst)) return bad("expected true or false, not '" + value + "'");
+    return true;
+  };
+
+  if (key == "scenario") {
+    Scenario sc;
+    if (!scenario_from_string(value, sc) || sc == Scenario::Custom) {
+      return bad("unknown scenario '" + value + "' (straight, speed_steps, quarter_circle, obstacles)");
+    }
+    s.scenario = sc;
+    o.path_file.clear();
+    return true;
+  }
+  if (key == "path") {
+    if (value.empty()) return bad("expected a file name");
+    o.path_file = resolve(base_dir, value);
+    s.scenario = Scenario::Custom;
+    return true;
+  }
+  if (key == "obstacles") {
+    if (value.empty()) return bad("expected a file name");
+    o.obstacles_file = resolve(base_dir, value);
+    return true;
+  }
+  if (key == "out") {
+    if (value.empty()) return bad("expected a directory");
+    o.out_dir = resolve(base_dir, value);
+    return true;
+  }
+  if (key == "controller") {
+    if (!controller_from_string(value, s.controller)) {
+      return bad("unknown controller '" + value + "' (fixed, heuristic, hmpc)");
+    }
+    return true;
+  }
+  if (key == "box-mass") return num_in(0.1, 200.0, s.box_mass_kg, "kg");
+  if (key == "box-size") {
+    const std::size_t x = value.find_first_of("xX");
+    double a = 0, b = 0;
+    if (x == std::string::npos || !number(trim(value.substr(0, x)), a) || !number(trim(value.substr(x + 1)), b)) {
+      return bad("expected AxB in metres, e.g. 0.4x0.4, not '" + value + "'");
+    }
+    if (!(a >= 0.05 && a <= 5.0 && b >= 0.15 && b <= 5.0)) {
+      return bad("sizes out of range (depth A in [0.05, 5] m, width B in [0.15, 5] m)");
+    }
+    s.box_depth_m = a;
+    s.box_width_m = b;
+    return true;
+  }
+  if (key == "mu") return num_in(0.0, 2.0, s.box_mu, "");
+  if (key == "duration") return num_in(0.0, 3600.0, s.duration_s, "s");
+  if (key == "mocap-latency-ms") return num_in(0.0, 1000.0, s.mocap_latency_ms, "ms");
+  if (key == "mocap-noise-m") return num_in(0.0, 1.0, s.mocap_noise_m, "m");
+  if (key == "imu-gyro-noise") return num_in(0.0, 10.0, s.imu_gyro_noise_radps, "rad/s");
+  if (key == "imu-accel-noise") return num_in(0.0, 100.0, s.imu_accel_noise_mps2, "m/s^2");
+  if (key == "box-gap") return num_in(0.0, 2.0, s.box_gap_m, "m");
+  if (key == "corner-blend") return num_in(0.0, 5.0, s.corner_blend_m, "m");
+  if (key == "success-tol") return num_in(0.001, 10.0, s.success_tol_m, "m");
+  if (key == "seed") {
+    if (value.empty() || value.size() > 19 || value.find_first_not_of("0123456789") != std::string::npos) {
+      return bad("expected a non-negative integer, not '" + value + "'");
+    }
+    s.seed = std::stoull(value);
+    return true;
+  }
+  if (key == "plot") return flag(o.plot);
+  if (key == "quiet") return flag(o.quiet);
+  if (key == "overrun-hold") return flag(s.overrun_hold);
+  if (key == "help") return flag(o.help);
+  return bad("unknown option (see --help)");
+}
+
+bool parse_config_text(const std::string& text, const std::string& label, const std::string& base_dir,
+                       SimOptions& o, std::string& error) {
+  std::istringstream in(text);
+  std::string raw;
+  int line = 0;
+  while (std::getline(in, raw)) {
+    ++line;
+    if (line == 1 && raw.compare(0, 3, "\xEF\xBB\xBF") == 0) raw.erase(0, 3);
+    if (has_control_byte(raw)) {
+      error = where(label, line) + "control character in the text";
+      return false;
+    }
+    const std::string s = trim(strip_comment(raw));
+    if (s.empty()) continue;
+    const std::size_t eq = s.find('=');
+    if (eq == std::string::npos) {
+      error = where(label, line) + "expected 'key = value'";
+      return false;
+    }
+    const std::string key = trim(s.substr(0, eq));
+    if (key.empty()) {
+      error = where(label, line) + "expected 'key = value' (no key)";
+      return false;
+    }
+    const std::string nk = normalise_key(key);
+    if (nk == "config" || nk == "help") {
+      error = where(label, line) + key + ": not allowed in a config file";
+      return false;
+    }
+    std::string e;
+    if (!apply_setting(o, key, s.substr(eq + 1), base_dir, e)) {
+      error = where(label, line) + e;
+      return false;
+    }
+  }
+  return true;
+}
+
+bool load_option_files(SimOptions& o, std::string& error) {
+  std::string text;
+  if (!o.path_file.empty()) {
+    if (!read_text_file(o.path_file, text, error)) return false;
+    if (!parse_path_text(text, o.path_file, o.spec.path, error)) return false;
+    o.spec.scenario = Scenario::Custom;
+    o.spec.path_label = o.path_file;
+  }
+  if (!o.obstacles_file.empty()) {
+    if (!read_text_file(o.obstacles_file, text, error)) return false;
+    if (!parse_obstacles_csv(text, o.obstacles_file, o.spec.obstacles, error)) return false;
+    o.spec.obstacles_set = true;
+  }
+  return true;
+}
+
+bool parse_command_line(int argc, const char* const* argv, SimOptions& o, std::string& error) {
+  struct Opt {
+    std::string key, value;
+    bool has_value;
+  };
+  std::vector<Opt> opts;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a.size() < 3 || a.compare(0, 2, "--") != 0) {
+      error = "unexpected argument '" + a + "' (options start with --; see --help)";
+      return false;
+    }
+    Opt opt;
+    const std::size_t eq = a.find('=');
+    opt.key = a.substr(2, eq == std::string::npos ? std::string::npos : eq - 2);
+    opt.has_value = eq != std::string::npos;
+    if (opt.has_value) {
+      opt.value = a.substr(eq + 1);
+    } else if (!is_flag(opt.key)) {
+      if (i + 1 >= argc) {
+        error = "--" + opt.key + ": expected a value";
+        return false;
+      }
+      opt.value = argv[++i];
+    }
+    opts.push_back(opt);
+  }
+  bool scenario = false, path = false;
+  for (const Opt& opt : opts) {
+    const std::string k = normalise_key(opt.key);
+    scenario = scenario || k == "scenario";
+    path = path || k == "path";
+  }
+  if (scenario && path) {
+    error = "--scenario and --path: give one or the other";
+    return false;
+  }
+  // The config file first, whatever its place on the line; then the options over it.
+  for (const Opt& opt : opts) {
+    if (normalise_key(opt.key) != "config") continue;
+    std::string text;
+    if (!read_text_file(opt.value, text, error)) return false;
+    if (!parse_config_text(text, opt.value, dir_of(opt.value), o, error)) return false;
+  }
+  for (const Opt& opt : opts) {
+    if (normalise_key(opt.key) == "config") continue;
+    std::string e;
+    if (!apply_setting(o, opt.key, opt.value, "", e)) {
+      error = "--" + e;
+      return false;
+    }
+  }
+  if (o.help) return true;
+  return load_option_files(o, error);
+}
+
+std::string usage() {
+  return R"(usage: locopush_sim [options]
+Runs the firmware against the simulated plant: one box push, a summary table, and with --out
+the per-tick log.csv and metrics.json (docs/simulator.md).
+
+  --scenario NAME        straight | speed_steps | quarter_circle (default) | obstacles
+  --path FILE.csv        a path of your own instead: header x_m,y_m,speed_mps, one waypoint a
+                         row, the speed being that of the segment to the next waypoint
+  --controller NAME      fixed | heuristic | hmpc (default)
+  --box-mass KG          default 5
+  --box-size AxB         depth along the push x width of the pushed face, m (default 0.4x0.4)
+  --mu MU                box-ground friction (default 0.5)
+  --obstacles FILE.csv   header cx_m,cy_m,half_x_m,half_y_m, one axis-aligned rectangle a row
+                         (replaces the scenario's own obstacles)
+  --duration S           simulated seconds (default: the scenario's)
+  --mocap-latency-ms MS  default 10
+  --mocap-noise-m M      position noise, standard deviation per axis (default 0)
+  --imu-gyro-noise R     rad/s (default 0)     --imu-accel-noise A   m/s^2 (default 0)
+  --box-gap M            head to the box at the start (default 0)
+  --corner-blend M       heading blend at the path's corners (default: the scenario's, 0.1)
+  --success-tol M        distance to the path's end that counts as arrived (default 0.1)
+  --overrun-hold         let CPU-time overruns send the robot to Hold (off: the host is shared)
+  --seed N               sensor-noise seed (default 1)
+  --out DIR              write DIR/log.csv and DIR/metrics.json
+  --plot                 also write PNG plots into DIR (needs --out and python3-matplotlib)
+  --quiet                no summary table
+  --config FILE          key = value lines with the keys above (without --); the command
+                         line overrides the file; relative file names are from its directory
+  --help                 this text
+Bad options or files: a message naming the option or FILE:LINE, and exit code 2.
+)";
+}
+
+// ---- JSON -----------------------------------------------------------------------------------------
+
+const Json& Json::operator[](const std::string& key) const {
+  static const Json null;
+  const auto it = object.find(key);
+  return it == object.end() ? null : it->second;
+}
+
+namespace {
+
+struct JsonReader {
+  const std::string& t;
+  std::size_t p = 0;
+  int depth = 0;
+  std::string error;
+
+  void ws() {
+    while (p < t.size() && (t[p] == ' ' || t[p] == '\n' || t[p] == '\t' || t[p] == '\r')) ++p;
+  }
+  bool fail(const char* what) {
+    if (error.empty()) error = std::string(what) + " at offset " + std::to_string(p);
+    return false;
+  }
+  bool literal(const char* word) {
+    const std::size_t n = std::char_traits<char>::length(word);
+    if (t.compare(p, n, word) != 0) return fail("bad literal");
+    p += n;
+    return true;
+  }
+  bool string(std::string& out) {
+    if (p >= t.size() || t[p] != '"') return fail("expected a string");
+    ++p;
+    while (p < t.size() && t[p] != '"') {
+      char c = t[p++];
+      if (c == '\\') {
+        if (p >= t.size()) return fail("bad escape");
+        const char e = t[p++];
+        switch (e) {
+          case 'n': c = '\n'; break;
+          case 't': c = '\t'; break;
+          case 'r': c = '\r'; break;
+          case 'b': c = '\b'; break;
+          case 'f': c = '\f'; break;
+          case 'u':
+            if (p + 4 > t.size()) return fail("bad escape");
+            c = static_cast<char>(std::stoi(t.substr(p, 4), nullptr, 16) & 0x7F);
+            p += 4;
+            break;
+          default: c = e;
+        }
+      }
+      out += c;
+    }
+    if (p >= t.size()) return fail("unterminated string");
+    ++p;
+    return true;
+  }
+  bool value(Json& v) {
+    if (++depth > 64) return fail("nested too deep");
+    ws();
+    if (p >= t.size()) return fail("unexpected end");
+    const char c = t[p];
+    bool ok = true;
+    if (c == '{') {
+      v.type = Json::Type::Object;
+      ++p;
+      ws();
+      if (p < t.size() && t[p] == '}') {
+        ++p;
+      } else {
+        for (;;) {
+          ws();
+          std::string k;
+          if (!string(k)) return false;
+          ws();
+          if (p >= t.size() || t[p] != ':') return fail("expected ':'");
+          ++p;
+          if (!value(v.object[k])) return false;
+          ws();
+          if (p < t.size() && t[p] == ',') {
+            ++p;
+            continue;
+          }
+          if (p < t.size() && t[p] == '}') {
+            ++p;
+            break;
+          }
+          return fail("expected ',' or '}'");
+        }
+      }
+    } else if (c == '[') {
+      v.type = Json::Type::Array;
+      ++p;
+      ws();
+      if (p < t.size() && t[p] == ']') {
+        ++p;
+      } else {
+        for (;;) {
+          v.array.emplace_back();
+          if (!value(v.array.back())) return false;
+          ws();
+          if (p < t.size() && t[p] == ',') {
+            ++p;
+            continue;
+          }
+          if (p < t.size() && t[p] == ']') {
+            ++p;
+            break;
+          }
+          return fail("expected ',' or ']'");
+        }
+      }
+    } else if (c == '"') {
+      v.type = Json::Type::String;
+      ok = string(v.string);
+    } else if (c == 't' || c == 'f') {
+      v.type = Json::Type::Bool;
+      v.b = c == 't';
+      ok = literal(v.b ? "true" : "false");
+    } else if (c == 'n') {
+      v.type = Json::Type::Null;
+      ok = literal("null");
+    } else {
+      const std::size_t start = p;
+      while (p < t.size() && (std::isdigit(static_cast<unsigned char>(t[p])) || t[p] == '-' || t[p] == '+' ||
+                              t[p] == '.' || t[p] == 'e' || t[p] == 'E')) {
+        ++p;
+      }
+      v.type = Json::Type::Number;
+      if (p == start || !control::parse_decimal(t.data() + start, t.data() + p, v.number)) {
+        return fail("bad number");
+      }
+    }
+    --depth;
+    return ok;
+  }
+};
+
+}  // namespace
+
+bool parse_json(const std::string& text, Json& out, std::string& error) {
+  JsonReader r{text, 0, 0, {}};
+  out = Json{};
+  if (!r.value(out)) {
+    error = r.error;
+    return false;
+  }
+  r.ws();
+  if (r.p != text.size()) {
+    error = "trailing characters at offset " + std::to_string(r.p);
+    return false;
+  }
+  return true;
+}
+
+}  // namespace locopush::app

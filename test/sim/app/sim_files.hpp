@@ -1,0 +1,77 @@
+// The simulator's inputs from files and the command line: obstacle CSVs, the config file,
+// options, and path files (through control::parse_path_csv). Every error is one line,
+// "FILE:LINE: message" for a file, "--option: message" for the command line. Host code.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "test/sim/app/scenario.hpp"
+
+namespace locopush::app {
+
+/// Reads a whole file; false (and `error` set) if it cannot be read.
+bool read_text_file(const std::string& file, std::string& text, std::string& error);
+
+/// Obstacles: header "cx_m,cy_m,half_x_m,half_y_m", one axis-aligned rectangle per row
+/// (centre, half sizes > 0); '#' comments and blank lines anywhere. `label` names the source
+/// in errors ("FILE:LINE: ...").
+bool parse_obstacles_csv(const std::string& text, const std::string& label, std::vector<sim::Obstacle>& out,
+                         std::string& error);
+
+/// A path file through control::parse_path_csv, errors as "FILE:LINE: message".
+bool parse_path_text(const std::string& text, const std::string& label, std::vector<control::Waypoint>& out,
+                     std::string& error);
+
+/// Everything locopush_sim takes.
+struct SimOptions {
+  RunSpec spec;
+  std::string path_file;       ///< --path (loaded by load_option_files)
+  std::string obstacles_file;  ///< --obstacles
+  std::string out_dir;         ///< --out
+  bool plot = false;
+  bool quiet = false;          ///< no summary table
+  bool help = false;
+};
+
+/// Applies one setting (a command-line option without its "--", or a config key; '_' and '-'
+/// are the same). `base_dir` resolves relative file names (a config file's directory; "" for
+/// the command line). False with `error` set ("KEY: message") for an unknown key or a bad
+/// value.
+bool apply_setting(SimOptions& o, const std::string& key, const std::string& value, const std::string& base_dir,
+                   std::string& error);
+/// True for the settings that take no value on the command line (--plot, --quiet, --help).
+bool is_flag(const std::string& key);
+
+/// The config file: "key = value" lines (keys as the command-line options, without "--"),
+/// '#' comments, blank lines. `label` names it in errors.
+bool parse_config_text(const std::string& text, const std::string& label, const std::string& base_dir,
+                       SimOptions& o, std::string& error);
+
+/// The whole command line: --config FILE first (wherever it is), then every other option over
+/// it. Options take "--key VALUE" or "--key=VALUE". Loads the path and obstacle files too.
+bool parse_command_line(int argc, const char* const* argv, SimOptions& o, std::string& error);
+
+/// Loads o.path_file and o.obstacles_file into o.spec.
+bool load_option_files(SimOptions& o, std::string& error);
+
+/// The help text of locopush_sim.
+std::string usage();
+
+/// A minimal JSON reader (for locopush_compare reading the runs' metrics.json): objects,
+/// arrays, strings (simple escapes), numbers, true/false/null.
+struct Json {
+  enum class Type { Null, Bool, Number, String, Array, Object } type = Type::Null;
+  bool b = false;
+  double number = 0.0;
+  std::string string;
+  std::vector<Json> array;
+  std::map<std::string, Json> object;
+
+  const Json& operator[](const std::string& key) const;  ///< Null if absent
+  bool is_null() const { return type == Type::Null; }
+};
+bool parse_json(const std::string& text, Json& out, std::string& error);
+
+}  // namespace locopush::app
