@@ -1,7 +1,9 @@
 // The firmware as a target of run_cyclic(), with the way a program ends: a stop request first
 // brings the robot to a standstill (Push and Approach go to Hold; Balance stays standing), and
 // stop_hold_ticks later the firmware is told to damp. Before the robot stands (Boot,
-// WaitSensors, StandUp) it damps at once. The target counts as stopped in Damping.
+// WaitSensors, StandUp) it damps at once. The target counts as stopped once a whole tick ran
+// in Damping: the tick that enters Damping still sends the commands of the mode before (the
+// mode is decided after leg control), so one more tick puts damping commands on the bus.
 //
 // `Ticker` is what advances one millisecond: the firmware itself on the robot, the closed loop
 // (plant + simulated HAL + firmware) in the dry run. `Fw` is the firmware inside it.
@@ -20,7 +22,9 @@ class FirmwareTarget {
       : ticker_(ticker), firmware_(firmware), stop_hold_ticks_(stop_hold_ticks) {}
 
   void tick() {
+    const bool damping_before = firmware_.mode() == loop::Mode::Damping;
     ticker_.tick();
+    if (damping_before) damped_ticks_ += damped_ticks_ < 1000000u ? 1u : 0u;
     if (!stopping_ || damping_requested_) return;
     ++ticks_since_stop_;
     const loop::Mode m = firmware_.mode();
@@ -37,7 +41,7 @@ class FirmwareTarget {
     firmware_.request_stop();
   }
 
-  bool stopped() const { return firmware_.mode() == loop::Mode::Damping; }
+  bool stopped() const { return damped_ticks_ > 0; }
 
   bool stopping() const { return stopping_; }
   bool damping_requested() const { return damping_requested_; }
@@ -51,6 +55,7 @@ class FirmwareTarget {
   bool stopping_ = false;
   bool damping_requested_ = false;
   std::uint32_t ticks_since_stop_ = 0;
+  std::uint32_t damped_ticks_ = 0;  ///< ticks that began in Damping (saturates)
 };
 
 }  // namespace locopush::robot
