@@ -72,22 +72,27 @@ int main(int argc, char** argv) {
     std::fputs(app::usage().c_str(), stdout);
     return 0;
   }
+  app::RunSpec spec;
+  if (!app::spec_from_settings(o, spec, error)) {
+    std::fprintf(stderr, "locopush_sim: %s\n", error.c_str());
+    return 2;
+  }
   if (o.plot && o.out_dir.empty()) {
     std::fprintf(stderr, "locopush_sim: --plot needs --out DIR\n");
     return 2;
   }
-  const app::RunResult r = app::run(o.spec);
+  const app::RunResult r = app::run(spec);
   if (!r.ok) {
     std::fprintf(stderr, "locopush_sim: cannot run: %s\n", r.error.c_str());
     return 2;
   }
-  if (!o.quiet) print_summary(o.spec, r);
+  if (!o.quiet) print_summary(spec, r);
   if (o.out_dir.empty()) return 0;
 
   std::error_code ec;
   std::filesystem::create_directories(o.out_dir, ec);
   const std::string log = o.out_dir + "/log.csv", metrics = o.out_dir + "/metrics.json";
-  if (ec || !app::write_log_csv(log, r) || !app::write_metrics_json(metrics, o.spec, r)) {
+  if (ec || !app::write_log_csv(log, r) || !app::write_metrics_json(metrics, spec, r)) {
     std::fprintf(stderr, "locopush_sim: cannot write into %s\n", o.out_dir.c_str());
     return 1;
   }

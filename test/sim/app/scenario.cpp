@@ -1,6 +1,7 @@
 #include "test/sim/app/scenario.hpp"
 
 #include "alloc_counter.hpp"
+#include "test/sim/app/sim_files.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -473,6 +474,48 @@ RunResult run(const RunSpec& spec) {
   r.invalid_command_ticks = loop->invalid_command_ticks();
   r.ok = true;
   return r;
+}
+
+bool spec_from_settings(const SimOptions& o, RunSpec& spec, std::string& error) {
+  spec = RunSpec{};
+  if (!scenario_from_string(o.scenario, spec.scenario)) {
+    error = "unknown scenario '" + o.scenario + "'";
+    return false;
+  }
+  if (!controller_from_string(o.controller, spec.controller)) {
+    error = "unknown controller '" + o.controller + "'";
+    return false;
+  }
+  spec.box_mass_kg = o.box_mass_kg;
+  spec.box_depth_m = o.box_depth_m;
+  spec.box_width_m = o.box_width_m;
+  spec.box_mu = o.box_mu;
+  spec.duration_s = o.duration_s;
+  spec.mocap_latency_ms = o.mocap_latency_ms;
+  spec.mocap_noise_m = o.mocap_noise_m;
+  spec.imu_gyro_noise_radps = o.imu_gyro_noise_radps;
+  spec.imu_accel_noise_mps2 = o.imu_accel_noise_mps2;
+  spec.seed = o.seed;
+  spec.box_gap_m = o.box_gap_m;
+  spec.corner_blend_m = o.corner_blend_m;
+  spec.success_tol_m = o.success_tol_m;
+  spec.overrun_hold = o.overrun_hold;
+  std::string text;
+  if (spec.scenario == Scenario::Custom) {
+    if (o.path_file.empty()) {
+      error = "a custom scenario needs --path FILE";
+      return false;
+    }
+    if (!read_text_file(o.path_file, text, error)) return false;
+    if (!parse_path_text(text, o.path_file, spec.path, error)) return false;
+    spec.path_label = o.path_file;
+  }
+  if (!o.obstacles_file.empty()) {
+    if (!read_text_file(o.obstacles_file, text, error)) return false;
+    if (!parse_obstacles_csv(text, o.obstacles_file, spec.obstacles, error)) return false;
+    spec.obstacles_set = true;
+  }
+  return true;
 }
 
 // ---- files ----------------------------------------------------------------------------------------------

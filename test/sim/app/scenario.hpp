@@ -184,6 +184,11 @@ struct RunResult {
 /// counter window covers.
 RunResult run(const RunSpec& spec);
 
+struct SimOptions;
+/// The run the options ask for: names mapped, and the path and obstacle files read and parsed
+/// (errors "FILE:LINE: message"). False with `error` set otherwise.
+bool spec_from_settings(const SimOptions& o, RunSpec& spec, std::string& error);
+
 /// One row per tick (docs/simulator.md lists the columns). False if the file cannot be written.
 bool write_log_csv(const std::string& file, const RunResult& r);
 /// The run's settings and every metric. False if the file cannot be written.

@@ -2,6 +2,7 @@
 
 #include "firmware/control/path_csv.hpp"
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -173,7 +174,6 @@ bool apply_setting(SimOptions& o, const std::string& key_in, const std::string& 
                    const std::string& base_dir, std::string& error) {
   const std::string key = normalise_key(key_in);
   const std::string value = trim(value_in);
-  RunSpec& s = o.spec;
   double v = 0.0;
   auto bad = [&](const std::string& what) {
     error = key + ": " + what;
@@ -199,18 +199,17 @@ bool apply_setting(SimOptions& o, const std::string& key_in, const std::string& 
   };
 
   if (key == "scenario") {
-    Scenario sc;
-    if (!scenario_from_string(value, sc) || sc == Scenario::Custom) {
+    if (value != "straight" && value != "speed_steps" && value != "quarter_circle" && value != "obstacles") {
       return bad("unknown scenario '" + value + "' (straight, speed_steps, quarter_circle, obstacles)");
     }
-    s.scenario = sc;
+    o.scenario = value;
     o.path_file.clear();
     return true;
   }
   if (key == "path") {
     if (value.empty()) return bad("expected a file name");
     o.path_file = resolve(base_dir, value);
-    s.scenario = Scenario::Custom;
+    o.scenario = "custom";
     return true;
   }
   if (key == "obstacles") {
@@ -224,12 +223,13 @@ bool apply_setting(SimOptions& o, const std::string& key_in, const std::string& 
     return true;
   }
   if (key == "controller") {
-    if (!controller_from_string(value, s.controller)) {
+    if (value != "fixed" && value != "heuristic" && value != "hmpc") {
       return bad("unknown controller '" + value + "' (fixed, heuristic, hmpc)");
     }
+    o.controller = value;
     return true;
   }
-  if (key == "box-mass") return num_in(0.1, 200.0, s.box_mass_kg, "kg");
+  if (key == "box-mass") return num_in(0.1, 200.0, o.box_mass_kg, "kg");
   if (key == "box-size") {
     const std::size_t x = value.find_first_of("xX");
     double a = 0, b = 0;
@@ -239,29 +239,29 @@ bool apply_setting(SimOptions& o, const std::string& key_in, const std::string& 
     if (!(a >= 0.05 && a <= 5.0 && b >= 0.15 && b <= 5.0)) {
       return bad("sizes out of range (depth A in [0.05, 5] m, width B in [0.15, 5] m)");
     }
-    s.box_depth_m = a;
-    s.box_width_m = b;
+    o.box_depth_m = a;
+    o.box_width_m = b;
     return true;
   }
-  if (key == "mu") return num_in(0.0, 2.0, s.box_mu, "");
-  if (key == "duration") return num_in(0.0, 3600.0, s.duration_s, "s");
-  if (key == "mocap-latency-ms") return num_in(0.0, 1000.0, s.mocap_latency_ms, "ms");
-  if (key == "mocap-noise-m") return num_in(0.0, 1.0, s.mocap_noise_m, "m");
-  if (key == "imu-gyro-noise") return num_in(0.0, 10.0, s.imu_gyro_noise_radps, "rad/s");
-  if (key == "imu-accel-noise") return num_in(0.0, 100.0, s.imu_accel_noise_mps2, "m/s^2");
-  if (key == "box-gap") return num_in(0.0, 2.0, s.box_gap_m, "m");
-  if (key == "corner-blend") return num_in(0.0, 5.0, s.corner_blend_m, "m");
-  if (key == "success-tol") return num_in(0.001, 10.0, s.success_tol_m, "m");
+  if (key == "mu") return num_in(0.0, 2.0, o.box_mu, "");
+  if (key == "duration") return num_in(0.0, 3600.0, o.duration_s, "s");
+  if (key == "mocap-latency-ms") return num_in(0.0, 1000.0, o.mocap_latency_ms, "ms");
+  if (key == "mocap-noise-m") return num_in(0.0, 1.0, o.mocap_noise_m, "m");
+  if (key == "imu-gyro-noise") return num_in(0.0, 10.0, o.imu_gyro_noise_radps, "rad/s");
+  if (key == "imu-accel-noise") return num_in(0.0, 100.0, o.imu_accel_noise_mps2, "m/s^2");
+  if (key == "box-gap") return num_in(0.0, 2.0, o.box_gap_m, "m");
+  if (key == "corner-blend") return num_in(0.0, 5.0, o.corner_blend_m, "m");
+  if (key == "success-tol") return num_in(0.001, 10.0, o.success_tol_m, "m");
   if (key == "seed") {
     if (value.empty() || value.size() > 19 || value.find_first_not_of("0123456789") != std::string::npos) {
       return bad("expected a non-negative integer, not '" + value + "'");
     }
-    s.seed = std::stoull(value);
+    o.seed = std::stoull(value);
     return true;
   }
   if (key == "plot") return flag(o.plot);
   if (key == "quiet") return flag(o.quiet);
-  if (key == "overrun-hold") return flag(s.overrun_hold);
+  if (key == "overrun-hold") return flag(o.overrun_hold);
   if (key == "help") return flag(o.help);
   return bad("unknown option (see --help)");
 }
@@ -300,22 +300,6 @@ bool parse_config_text(const std::string& text, const std::string& label, const 
       error = where(label, line) + e;
       return false;
     }
-  }
-  return true;
-}
-
-bool load_option_files(SimOptions& o, std::string& error) {
-  std::string text;
-  if (!o.path_file.empty()) {
-    if (!read_text_file(o.path_file, text, error)) return false;
-    if (!parse_path_text(text, o.path_file, o.spec.path, error)) return false;
-    o.spec.scenario = Scenario::Custom;
-    o.spec.path_label = o.path_file;
-  }
-  if (!o.obstacles_file.empty()) {
-    if (!read_text_file(o.obstacles_file, text, error)) return false;
-    if (!parse_obstacles_csv(text, o.obstacles_file, o.spec.obstacles, error)) return false;
-    o.spec.obstacles_set = true;
   }
   return true;
 }
@@ -372,8 +356,7 @@ bool parse_command_line(int argc, const char* const* argv, SimOptions& o, std::s
       return false;
     }
   }
-  if (o.help) return true;
-  return load_option_files(o, error);
+  return true;
 }
 
 std::string usage() {
@@ -454,6 +437,9 @@ struct JsonReader {
           case 'f': c = '\f'; break;
           case 'u':
             if (p + 4 > t.size()) return fail("bad escape");
+            for (int k = 0; k < 4; ++k) {
+              if (!std::isxdigit(static_cast<unsigned char>(t[p + k]))) return fail("bad escape");
+            }
             c = static_cast<char>(std::stoi(t.substr(p, 4), nullptr, 16) & 0x7F);
             p += 4;
             break;

@@ -1,13 +1,18 @@
 // The simulator's inputs from files and the command line: obstacle CSVs, the config file,
 // options, and path files (through control::parse_path_csv). Every error is one line,
-// "FILE:LINE: message" for a file, "--option: message" for the command line. Host code.
+// "FILE:LINE: message" for a file, "--option: message" for the command line. Host code,
+// independent of the firmware and the plant (so the fuzz build compiles it on its own);
+// app::spec_from_settings (scenario.hpp) turns the settings into a RunSpec.
 #pragma once
 
 #include <map>
 #include <string>
 #include <vector>
 
-#include "test/sim/app/scenario.hpp"
+#include <cstdint>
+
+#include "firmware/control/path.hpp"
+#include "test/sim/plant_geometry.hpp"
 
 namespace locopush::app {
 
@@ -24,12 +29,26 @@ bool parse_obstacles_csv(const std::string& text, const std::string& label, std:
 bool parse_path_text(const std::string& text, const std::string& label, std::vector<control::Waypoint>& out,
                      std::string& error);
 
-/// Everything locopush_sim takes.
+/// Everything locopush_sim takes, checked for range but not yet turned into a run.
 struct SimOptions {
-  RunSpec spec;
-  std::string path_file;       ///< --path (loaded by load_option_files)
+  std::string scenario = "quarter_circle";  ///< a built-in scenario, or "custom" with path_file
+  std::string path_file;       ///< --path (read by spec_from_settings)
   std::string obstacles_file;  ///< --obstacles
   std::string out_dir;         ///< --out
+  std::string controller = "hmpc";
+  double box_mass_kg = 5.0;
+  double box_depth_m = 0.4, box_width_m = 0.4;
+  double box_mu = 0.5;
+  double duration_s = 0.0;
+  double mocap_latency_ms = 10.0;
+  double mocap_noise_m = 0.0;
+  double imu_gyro_noise_radps = 0.0;
+  double imu_accel_noise_mps2 = 0.0;
+  double box_gap_m = 0.0;
+  double corner_blend_m = -1.0;
+  double success_tol_m = 0.10;
+  std::uint64_t seed = 1;
+  bool overrun_hold = false;
   bool plot = false;
   bool quiet = false;          ///< no summary table
   bool help = false;
@@ -50,11 +69,9 @@ bool parse_config_text(const std::string& text, const std::string& label, const 
                        SimOptions& o, std::string& error);
 
 /// The whole command line: --config FILE first (wherever it is), then every other option over
-/// it. Options take "--key VALUE" or "--key=VALUE". Loads the path and obstacle files too.
+/// it. Options take "--key VALUE" or "--key=VALUE". Reads the config file; the path and
+/// obstacle files are read later, by spec_from_settings.
 bool parse_command_line(int argc, const char* const* argv, SimOptions& o, std::string& error);
-
-/// Loads o.path_file and o.obstacles_file into o.spec.
-bool load_option_files(SimOptions& o, std::string& error);
 
 /// The help text of locopush_sim.
 std::string usage();

@@ -1,6 +1,7 @@
 // The simulator's input files and command line: obstacle CSVs, path files, the config file,
 // options and their precedence, and the JSON reader locopush_compare uses.
 #include "test/sim/app/sim_files.hpp"
+#include "test/sim/app/scenario.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -110,16 +111,16 @@ TEST(Config, SetsEveryKindOfValue) {
                                     "plot = true\n"
                                     "out = results\n",
                                     "run.cfg", "/data", o, error));
-  CHECK(o.spec.scenario == app::Scenario::Obstacles);
-  CHECK(o.spec.controller == loop::ControllerKind::Heuristic);
-  DOUBLES_EQUAL(7.5, o.spec.box_mass_kg, 0.0);
-  DOUBLES_EQUAL(0.5, o.spec.box_depth_m, 0.0);
-  DOUBLES_EQUAL(0.3, o.spec.box_width_m, 0.0);
-  DOUBLES_EQUAL(0.2, o.spec.box_mu, 0.0);
-  DOUBLES_EQUAL(12.0, o.spec.duration_s, 0.0);
-  DOUBLES_EQUAL(20.0, o.spec.mocap_latency_ms, 0.0);
-  DOUBLES_EQUAL(0.002, o.spec.mocap_noise_m, 0.0);
-  LONGS_EQUAL(42, o.spec.seed);
+  CHECK(o.scenario == "obstacles");
+  CHECK(o.controller == "heuristic");
+  DOUBLES_EQUAL(7.5, o.box_mass_kg, 0.0);
+  DOUBLES_EQUAL(0.5, o.box_depth_m, 0.0);
+  DOUBLES_EQUAL(0.3, o.box_width_m, 0.0);
+  DOUBLES_EQUAL(0.2, o.box_mu, 0.0);
+  DOUBLES_EQUAL(12.0, o.duration_s, 0.0);
+  DOUBLES_EQUAL(20.0, o.mocap_latency_ms, 0.0);
+  DOUBLES_EQUAL(0.002, o.mocap_noise_m, 0.0);
+  LONGS_EQUAL(42, o.seed);
   CHECK_TRUE(o.plot);
   STRCMP_EQUAL("/data/results", o.out_dir.c_str());  // relative to the config file
 }
@@ -150,10 +151,10 @@ TEST_GROUP(CommandLine) {
 
 TEST(CommandLine, DefaultsAreTheDefaultPush) {
   CHECK_TRUE(parse_args({}, o, error));
-  CHECK(o.spec.scenario == app::Scenario::QuarterCircle);
-  CHECK(o.spec.controller == loop::ControllerKind::Hmpc);
-  DOUBLES_EQUAL(5.0, o.spec.box_mass_kg, 0.0);
-  DOUBLES_EQUAL(0.5, o.spec.box_mu, 0.0);
+  CHECK(o.scenario == "quarter_circle");
+  CHECK(o.controller == "hmpc");
+  DOUBLES_EQUAL(5.0, o.box_mass_kg, 0.0);
+  DOUBLES_EQUAL(0.5, o.box_mu, 0.0);
   CHECK_FALSE(o.plot);
 }
 
@@ -161,31 +162,39 @@ TEST(CommandLine, TakesBothOptionForms) {
   CHECK_TRUE(parse_args({"--scenario", "straight", "--controller=fixed", "--box-size", "0.3x0.5", "--mu=0.2",
                          "--plot", "--out", "o", "--seed", "7"},
                         o, error));
-  CHECK(o.spec.scenario == app::Scenario::Straight);
-  CHECK(o.spec.controller == loop::ControllerKind::FixedContact);
-  DOUBLES_EQUAL(0.3, o.spec.box_depth_m, 0.0);
-  DOUBLES_EQUAL(0.5, o.spec.box_width_m, 0.0);
-  DOUBLES_EQUAL(0.2, o.spec.box_mu, 0.0);
+  CHECK(o.scenario == "straight");
+  CHECK(o.controller == "fixed");
+  DOUBLES_EQUAL(0.3, o.box_depth_m, 0.0);
+  DOUBLES_EQUAL(0.5, o.box_width_m, 0.0);
+  DOUBLES_EQUAL(0.2, o.box_mu, 0.0);
   CHECK_TRUE(o.plot);
   STRCMP_EQUAL("o", o.out_dir.c_str());
-  LONGS_EQUAL(7, o.spec.seed);
+  LONGS_EQUAL(7, o.seed);
 }
 
 TEST(CommandLine, OptionsOverrideTheConfigFileWhereverItIs) {
   const std::string cfg = write_file("a.cfg", "mu = 0.2\ncontroller = fixed\nbox-mass = 9\n");
   CHECK_TRUE(parse_args({"--mu", "0.35", "--config", cfg.c_str()}, o, error));
-  DOUBLES_EQUAL(0.35, o.spec.box_mu, 0.0);                          // the command line wins
-  CHECK(o.spec.controller == loop::ControllerKind::FixedContact);  // the file's
-  DOUBLES_EQUAL(9.0, o.spec.box_mass_kg, 0.0);
+  DOUBLES_EQUAL(0.35, o.box_mu, 0.0);                          // the command line wins
+  CHECK(o.controller == "fixed");  // the file's
+  DOUBLES_EQUAL(9.0, o.box_mass_kg, 0.0);
+  app::RunSpec spec;
+  CHECK_TRUE(app::spec_from_settings(o, spec, error));  // and they reach the run
+  DOUBLES_EQUAL(0.35, spec.box_mu, 0.0);
+  CHECK(spec.controller == loop::ControllerKind::FixedContact);
+  DOUBLES_EQUAL(9.0, spec.box_mass_kg, 0.0);
+  CHECK(spec.scenario == app::Scenario::QuarterCircle);
 }
 
 TEST(CommandLine, APathOnTheCommandLineReplacesTheConfigsScenario) {
   const std::string path = write_file("p.csv", "x_m,y_m,speed_mps\n1,1,0.2\n2,2,0\n");
   const std::string cfg = write_file("b.cfg", "scenario = obstacles\n");
   CHECK_TRUE(parse_args({"--config", cfg.c_str(), "--path", path.c_str()}, o, error));
-  CHECK(o.spec.scenario == app::Scenario::Custom);
-  LONGS_EQUAL(2, o.spec.path.size());
-  DOUBLES_EQUAL(2.0, o.spec.path[1].y_m, 0.0);
+  app::RunSpec spec;
+  CHECK_TRUE(app::spec_from_settings(o, spec, error));
+  CHECK(spec.scenario == app::Scenario::Custom);
+  LONGS_EQUAL(2, spec.path.size());
+  DOUBLES_EQUAL(2.0, spec.path[1].y_m, 0.0);
 }
 
 TEST(CommandLine, AConfigsFileNamesAreRelativeToIt) {
@@ -193,9 +202,11 @@ TEST(CommandLine, AConfigsFileNamesAreRelativeToIt) {
   write_file("o.csv", "cx_m,cy_m,half_x_m,half_y_m\n5,5,1,1\n");
   const std::string cfg = write_file("c.cfg", "path = q.csv\nobstacles = o.csv\n");
   CHECK_TRUE(parse_args({"--config", cfg.c_str()}, o, error));
-  LONGS_EQUAL(2, o.spec.path.size());
-  CHECK_TRUE(o.spec.obstacles_set);
-  LONGS_EQUAL(1, o.spec.obstacles.size());
+  app::RunSpec spec;
+  CHECK_TRUE(app::spec_from_settings(o, spec, error));
+  LONGS_EQUAL(2, spec.path.size());
+  CHECK_TRUE(spec.obstacles_set);
+  LONGS_EQUAL(1, spec.obstacles.size());
 }
 
 TEST(CommandLine, BadInputIsNamed) {
@@ -208,13 +219,16 @@ TEST(CommandLine, BadInputIsNamed) {
   CHECK_FALSE(parse_args({"straight"}, o, error));
   CHECK_FALSE(parse_args({"--scenario", "straight", "--path", "x.csv"}, o, error));
   CHECK_FALSE(parse_args({"--scenario", "zigzag"}, o, error));
-  CHECK_FALSE(parse_args({"--path", "/nonexistent/p.csv"}, o, error));
+  app::RunSpec spec;
+  CHECK_TRUE(parse_args({"--path", "/nonexistent/p.csv"}, o, error));  // files are read later
+  CHECK_FALSE(app::spec_from_settings(o, spec, error));
   STRCMP_CONTAINS("/nonexistent/p.csv: cannot open", error.c_str());
   const std::string bad = write_file("bad.cfg", "mu = 0.5\nduration = long\n");
   CHECK_FALSE(parse_args({"--config", bad.c_str()}, o, error));
   STRCMP_EQUAL((bad + ":2: duration: 'long' is not a number").c_str(), error.c_str());
   const std::string bad_path = write_file("bad.csv", "x_m,y_m,speed_mps\n0,0,0.3\n1,0\n");
-  CHECK_FALSE(parse_args({"--path", bad_path.c_str()}, o, error));
+  CHECK_TRUE(parse_args({"--path", bad_path.c_str()}, o, error));
+  CHECK_FALSE(app::spec_from_settings(o, spec, error));
   STRCMP_EQUAL((bad_path + ":3: expected 3 fields: x_m,y_m,speed_mps").c_str(), error.c_str());
 }
 
