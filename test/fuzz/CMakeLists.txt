@@ -1,5 +1,5 @@
 # libFuzzer targets (clang, ASan + UBSan): the MAVLink parser, the CAN codecs, can_replay's
-# candump log parser. Built two ways:
+# candump log parser, the path CSV parser, and the simulator's obstacle and config parsers. Built two ways:
 #   * on its own, as run_fuzz.sh does:  CC=clang CXX=clang++ cmake -S test/fuzz -B build/fuzz
 #   * from the top-level CMakeLists.txt when LOCOPUSH_FUZZ is ON (with clang).
 # The code under test is compiled here from its sources, with coverage instrumentation.
@@ -35,6 +35,28 @@ target_compile_options(locopush_fuzz_code PRIVATE ${fuzz_flags})
 foreach(target fuzz_mavlink fuzz_can_codecs fuzz_candump)
   add_executable(${target} ${target}.cpp)
   target_link_libraries(${target} PRIVATE locopush_fuzz_code)
+  target_compile_options(${target} PRIVATE ${fuzz_flags})
+  target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+endforeach()
+
+# The text inputs of the simulator and the robot program: path CSV (firmware), obstacle CSV
+# and config file (test/sim/app; they use Eigen's headers through the plant's geometry types).
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+add_library(locopush_fuzz_text STATIC
+  ${LOCOPUSH_ROOT}/firmware/control/path.cpp
+  ${LOCOPUSH_ROOT}/firmware/control/path_csv.cpp
+  ${LOCOPUSH_ROOT}/test/sim/app/sim_files.cpp)
+target_include_directories(locopush_fuzz_text PUBLIC ${LOCOPUSH_ROOT})
+target_link_libraries(locopush_fuzz_text PUBLIC Eigen3::Eigen)
+target_compile_options(locopush_fuzz_text PRIVATE ${fuzz_flags})
+foreach(target fuzz_path_csv fuzz_obstacles fuzz_config)
+  if(target STREQUAL fuzz_path_csv)
+    add_executable(${target} fuzz_path_csv.cpp)
+  else()
+    add_executable(${target} fuzz_sim_inputs.cpp)
+    target_compile_definitions(${target} PRIVATE FUZZ_CONFIG=$<STREQUAL:${target},fuzz_config>)
+  endif()
+  target_link_libraries(${target} PRIVATE locopush_fuzz_text)
   target_compile_options(${target} PRIVATE ${fuzz_flags})
   target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
 endforeach()

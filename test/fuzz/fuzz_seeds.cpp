@@ -1,6 +1,7 @@
 // fuzz_seeds DIR: writes seed corpora for the fuzz targets into DIR/<target>/: CRC-valid
 // MAVLink frames (plain, signed, trimmed, full length, after garbage, behind other messages),
-// motor, control, error and IMU frames, and candump lines.
+// motor, control, error and IMU frames, candump lines, and the simulator's path, obstacle and
+// config files.
 #include "hal/can/imu_codec.hpp"
 #include "hal/can/motor_codec.hpp"
 #include "hal/mocap/mavlink.hpp"
@@ -144,6 +145,30 @@ void candump_seeds() {
   }
 }
 
+void text_seeds(const std::string& target, std::initializer_list<const char*> texts) {
+  int i = 0;
+  for (const char* t : texts) save(target, "text" + std::to_string(i++), Bytes(t, t + std::strlen(t)));
+}
+
+// The simulator's text inputs: path files, obstacle files, config files.
+void simulator_input_seeds() {
+  text_seeds("fuzz_path_csv",
+             {"x_m,y_m,speed_mps\n0.48,0,0.3\n3.48,0,0\n",
+              "# L path\r\n x_m , y_m , speed_mps \r\n0,0,0.5 # go\r\n\r\n2,0,0.1\r\n2,1.5e0,0",
+              "\xEF\xBB\xBFx_m,y_m,speed_mps\n-1.25,+.5,2\n1e-3,5.,0\n",
+              "x_m,y_m,speed_mps\n0,0,1\n0.0005,0,1\n"});
+  text_seeds("fuzz_obstacles",
+             {"cx_m,cy_m,half_x_m,half_y_m\n2.0,-0.55,0.3,0.2\n0.9,0.75,0.4,0.25\n",
+              "# none\ncx_m,cy_m,half_x_m,half_y_m\n",
+              "cx_m,cy_m,half_x_m,half_y_m\r\n1,1,0,1\r\n"});
+  text_seeds("fuzz_config",
+             {"scenario = obstacles\ncontroller = heuristic\nbox-mass = 7.5\nbox_size = 0.5x0.3\nmu = 0.2\n",
+              "# run\npath = p.csv\nobstacles = o.csv\nduration = 12\nmocap-latency-ms = 20\n"
+              "mocap_noise_m = 0.002\nseed = 42\nplot = true\nout = results\n",
+              "imu-gyro-noise=0.01\nimu-accel-noise = 0.1\nbox-gap=0.2\ncorner-blend = 0.3\n"
+              "success-tol = 0.05\noverrun-hold = false\nquiet = yes\n"});
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -156,6 +181,7 @@ int main(int argc, char** argv) {
   mavlink_seeds();
   codec_seeds();
   candump_seeds();
+  simulator_input_seeds();
   std::printf("fuzz_seeds: %d seed files in %s\n", written, root.c_str());
   return 0;
 }

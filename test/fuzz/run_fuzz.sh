@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets with clang (ASan + UBSan) in their own build tree, seeds them
-# with CRC-valid frames and known-good lines, and runs each for a bounded time.
+# with CRC-valid frames, known-good lines and text files, and runs each for a bounded time.
 #   test/fuzz/run_fuzz.sh [SECONDS_PER_TARGET]     (default 30; build dir: build/fuzz, or
 #                                                   LOCOPUSH_FUZZ_BUILD)
 # Prints the executions per target; exits non-zero if any target found a crash, a leak, an
@@ -9,7 +9,7 @@ set -uo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build=${LOCOPUSH_FUZZ_BUILD:-$root/build/fuzz}
 seconds=${1:-30}
-targets=(fuzz_mavlink fuzz_can_codecs fuzz_candump)
+targets=(fuzz_mavlink fuzz_can_codecs fuzz_candump fuzz_path_csv fuzz_obstacles fuzz_config)
 
 CC=clang CXX=clang++ cmake -S "$root/test/fuzz" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null \
   || { echo "run_fuzz: configure failed"; exit 2; }
