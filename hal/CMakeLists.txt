@@ -10,9 +10,10 @@ add_library(locopush_hal STATIC
   can/socketcan.cpp
   can/socketcan_bus.cpp
   can/socketcan_imu.cpp
-  # motion capture: pure MAVLink parser and frame conversion, then the termios backend
+  # motion capture: pure MAVLink parser, frame conversion and decoder, then the termios backend
   mocap/mavlink.cpp
   mocap/mocap_frames.cpp
+  mocap/mocap_decoder.cpp
   mocap/serial_mocap.cpp
   # Linux clock
   linux/posix_clock.cpp)

@@ -33,16 +33,22 @@ bool baud_constant(int baud, speed_t& speed) {
   return false;
 }
 
+MocapDecoderConfig decoder_config(const SerialMocapConfig& c) {
+  MocapDecoderConfig d;
+  d.bodies = c.bodies;
+  d.stale_after_us = c.stale_after_us;
+  d.transport_latency_us = c.transport_latency_us;
+  return d;
+}
+
 }  // namespace
 
 SerialMocap::SerialMocap(const SerialMocapConfig& config, const Clock& clock)
-    : config_(config), clock_(clock) {
-  for (SenderClock& c : sender_clock_) c = SenderClock(1, config.transport_latency_us);
-}
+    : config_(config), clock_(clock), decoder_(decoder_config(config)) {}
 
 Status SerialMocap::open() {
   const TimeUs now = clock_.now_us();
-  last_pose_us_ = now;
+  decoder_.start(now);
   return open_device(now);
 }
 
@@ -81,7 +87,7 @@ void SerialMocap::hang_up(TimeUs now) {
   ++hangups_;
   ++stats_.device_errors;
   last_open_attempt_us_ = now;  // the first reopen waits one interval
-  parser_.drop_buffered();
+  decoder_.drop_buffered();
 }
 
 Status SerialMocap::fill(TimeUs now) {
@@ -94,11 +100,11 @@ Status SerialMocap::fill(TimeUs now) {
   }
   if (p.revents & POLLIN) {
     std::uint8_t buf[kChunk];
-    const std::size_t room = parser_.space() < kChunk ? parser_.space() : kChunk;
+    const std::size_t room = decoder_.space() < kChunk ? decoder_.space() : kChunk;
     if (room == 0) return Status::NoData;  // the parser is full; it drains on the next call
     const ssize_t n = ::read(fd_, buf, room);
     if (n > 0) {
-      parser_.write(buf, static_cast<std::size_t>(n));
+      decoder_.write(buf, static_cast<std::size_t>(n));
       return Status::Ok;
     }
     if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)) {
@@ -114,29 +120,6 @@ Status SerialMocap::fill(TimeUs now) {
   return Status::NoData;
 }
 
-bool SerialMocap::make_pose(const AttPosMocap& m, TimeUs now, MocapPose& pose) {
-  MocapBody body;
-  MocapPose p;
-  if (!body_of_component(m.compid, config_.bodies, body) ||
-      !ned_to_world(m, p.position, p.quat_wxyz)) {
-    ++rejected_poses_;
-    return false;
-  }
-  p.body = body;
-  p.arrival_us = now;
-  p.sample_time_us = sender_clock_[static_cast<int>(body)].map(m.time_usec, now);
-  pose = p;
-  return true;
-}
-
-void SerialMocap::update_stats() {
-  const MavlinkCounters& c = parser_.counters();
-  stats_.frames_received = c.accepted;
-  stats_.bad_frames = c.bad_crc + c.bad_length + c.bad_header;
-  stats_.frames_dropped = c.duplicates + c.out_of_order + c.stale_time;
-  stats_.rejected_values = c.non_finite + rejected_poses_;
-}
-
 bool SerialMocap::reopen(TimeUs now) {
   if (now - last_open_attempt_us_ < config_.reopen_interval_us) return false;
   if (open_device(now) != Status::Ok) return false;
@@ -144,36 +127,21 @@ bool SerialMocap::reopen(TimeUs now) {
   return true;
 }
 
-bool SerialMocap::next_pose(TimeUs now, MocapPose& pose) {
-  AttPosMocap m;
-  while (parser_.next(m) == Status::Ok) {  // each message consumes >= 12 buffered bytes
-    if (make_pose(m, now, pose)) return true;
-  }
-  return false;
-}
-
 Status SerialMocap::read_pose(TimeUs now, MocapPose& pose) {
   if (fd_ < 0 && !reopen(now)) return Status::Closed;
   // Parse what is buffered first; read more from the tty only when it holds no further pose.
   for (int reads = 0; reads < kMaxReadsPerCall; ++reads) {
-    if (next_pose(now, pose)) return Status::Ok;
+    if (decoder_.next_pose(now, pose)) return Status::Ok;
     const Status s = fill(now);
     if (s != Status::Ok) return s;
   }
-  return next_pose(now, pose) ? Status::Ok : Status::NoData;
+  return decoder_.next_pose(now, pose) ? Status::Ok : Status::NoData;
 }
 
 Status SerialMocap::read(MocapPose& pose) {
   const TimeUs now = clock_.now_us();
   const Status result = read_pose(now, pose);
-  if (result == Status::Ok) {
-    last_pose_us_ = now;
-    overdue_ = false;
-  } else if (last_pose_us_ >= 0 && now - last_pose_us_ > config_.stale_after_us && !overdue_) {
-    overdue_ = true;
-    ++stats_.timeouts;
-  }
-  update_stats();
+  decoder_.end_read(now, result == Status::Ok, stats_);
   return result;
 }
 

@@ -14,8 +14,7 @@
 #pragma once
 
 #include "hal/interfaces.hpp"
-#include "hal/mocap/mavlink.hpp"
-#include "hal/mocap/mocap_frames.hpp"
+#include "hal/mocap/mocap_decoder.hpp"
 
 namespace locopush::hal {
 
@@ -43,30 +42,23 @@ class SerialMocap : public MocapSource {
 
   Status read(MocapPose& pose) override;
   const LinkStats& stats() const override { return stats_; }
-  const MavlinkCounters& parser_counters() const { return parser_.counters(); }
+  const MavlinkCounters& parser_counters() const { return decoder_.parser_counters(); }
   std::uint32_t hangups() const { return hangups_; }
   std::uint32_t reopens() const { return reopens_; }
 
  private:
   Status open_device(TimeUs now);
   bool reopen(TimeUs now);                      ///< at most one attempt per reopen_interval_us
-  bool next_pose(TimeUs now, MocapPose& pose);  ///< from the bytes already buffered
   Status read_pose(TimeUs now, MocapPose& pose);
   void hang_up(TimeUs now);
-  Status fill(TimeUs now);  ///< moves waiting bytes into the parser: Ok, NoData or Closed
-  bool make_pose(const AttPosMocap& m, TimeUs now, MocapPose& pose);
-  void update_stats();
+  Status fill(TimeUs now);  ///< moves waiting bytes into the decoder: Ok, NoData or Closed
 
   SerialMocapConfig config_;
   const Clock& clock_;
   int fd_ = -1;
   TimeUs last_open_attempt_us_ = -1;
-  TimeUs last_pose_us_ = -1;
-  bool overdue_ = false;
-  MavlinkParser parser_;
-  SenderClock sender_clock_[kNumMocapBodies];
+  MocapStreamDecoder decoder_;  ///< parser, body ids, NED -> world, sender clocks, silence
   LinkStats stats_;
-  std::uint32_t rejected_poses_ = 0;
   std::uint32_t hangups_ = 0;
   std::uint32_t reopens_ = 0;
 };
