@@ -14,6 +14,11 @@ ClosedLoop::ClosedLoop(const ClosedLoopConfig& config)
   const loop::ConfigStatus s = firmware_->configure(config.firmware, config.path);
   if (s != loop::ConfigStatus::Ok) error_ = loop::to_string(s);
   clock_.set(plant_->now_us());
+  if (config.mocap_byte_stream) {
+    hal::sim::SimMocapStreamConfig stream;
+    stream.transport_latency_us = config.plant.mocap.latency_us;
+    mocap_.use_byte_stream(clock_, stream);
+  }
 }
 
 void ClosedLoop::tick() {

@@ -17,6 +17,9 @@ struct ClosedLoopConfig {
   PlantConfig plant{};
   loop::FirmwareConfig firmware{};
   control::Path path{};
+  /// The mocap link as MAVLink bytes through the real parser (SimMocap's byte-stream mode);
+  /// the decoder subtracts the plant's mocap latency as SerialMocap's transport latency.
+  bool mocap_byte_stream = false;
 };
 
 class ClosedLoop {
