@@ -29,9 +29,12 @@ bool commands_are_valid(const MotorCommands& c, const JointLimits& limits) {
 }
 
 JointLimits a1_joint_limits() {
-  // Unitree a1_description joint ranges [rad]: hip, thigh, calf.
-  constexpr double kMin[kJointsPerLeg] = {-0.8029, -1.0472, -2.6965};
-  constexpr double kMax[kJointsPerLeg] = {0.8029, 4.1888, -0.9163};
+  // Unitree a1_description joint ranges: hip +-46 deg, thigh -60..240 deg, calf -154.5..-52.5
+  // deg, converted as firmware/model converts them. The same doubles matter: a command the
+  // firmware clamps to a range end (a damping command of a folded leg) must pass this check.
+  constexpr double kRadPerDeg = 3.14159265358979323846 / 180.0;
+  constexpr double kMin[kJointsPerLeg] = {-46.0 * kRadPerDeg, -60.0 * kRadPerDeg, -154.5 * kRadPerDeg};
+  constexpr double kMax[kJointsPerLeg] = {46.0 * kRadPerDeg, 240.0 * kRadPerDeg, -52.5 * kRadPerDeg};
   JointLimits l{};
   for (int j = 0; j < kNumJoints; ++j) {
     l.q_min[j] = kMin[j % kJointsPerLeg];

@@ -44,6 +44,23 @@ TEST(MotorCommandCheck, RejectsAPositionOutsideTheJointRange) {
   CHECK_FALSE(command_is_valid(stand, limits, 0));  // hip abduction limit is 0.8029 rad
 }
 
+TEST(MotorCommandCheck, AcceptsPositionsAtTheEndsOfTheA1Ranges) {
+  // The URDF's ranges in degrees; a command clamped to a range end is still a command.
+  const double pi = 3.14159265358979323846;
+  const double ends[3][2] = {{-46.0, 46.0}, {-60.0, 240.0}, {-154.5, -52.5}};
+  stand.kp = 0.0;
+  for (int j = 0; j < kNumJoints; ++j) {
+    for (double deg : ends[j % 3]) {
+      stand.q = deg * (pi / 180.0);
+      CHECK_TRUE(command_is_valid(stand, limits, j));
+    }
+    stand.q = ends[j % 3][0] * (pi / 180.0) - 1e-6;
+    CHECK_FALSE(command_is_valid(stand, limits, j));
+    stand.q = ends[j % 3][1] * (pi / 180.0) + 1e-6;
+    CHECK_FALSE(command_is_valid(stand, limits, j));
+  }
+}
+
 TEST(MotorCommandCheck, RejectsNegativeGainsAndExcessTorque) {
   stand.kp = -1.0;
   CHECK_FALSE(command_is_valid(stand, limits, 1));
