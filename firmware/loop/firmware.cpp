@@ -320,7 +320,11 @@ void Firmware<S1, S2>::stage1() {
     } else {
       ++counters_.stage1_failures;
       plan_failed_ = true;
-      if (have_robot_plan_) shift_plan();
+      // At most max_plan_fallbacks shifted plans in a row: at one failure more the supervisor
+      // holds (this tick) and the hold plan replaces the last shifted one; no further shift.
+      if (have_robot_plan_ && supervisor_.plan_fallbacks() < config_.supervisor.max_plan_fallbacks) {
+        shift_plan();
+      }
     }
   } else if (m == Mode::Approach && box_.valid) {
     approach_plan();
