@@ -4,16 +4,14 @@
 
 #include "alloc_counter.hpp"
 #include "mavlink_test_support.hpp"
+#include "pty_test_support.hpp"
 #include "test_clock.hpp"
 
 #include <CppUTest/TestHarness.h>
 
-#include <fcntl.h>
-#include <pty.h>
 #include <termios.h>
 #include <unistd.h>
 
-#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -22,40 +20,9 @@ using locopush::testing::TestClock;
 using locopush::testing::append;
 using locopush::testing::frame_bytes;
 using locopush::testing::mocap;
+using locopush::testing::Pty;
 
 namespace {
-
-/// A pseudo-terminal reached through a symlink, the way /dev/serial/by-id names a USB adapter:
-/// after a hang-up a new pty can take the old name.
-struct Pty {
-  int master = -1;
-  int slave = -1;
-  std::string link;
-
-  explicit Pty(const std::string& link_path) : link(link_path) { make(); }
-  ~Pty() {
-    close_pair();
-    ::unlink(link.c_str());
-  }
-  void make() {
-    char name[128];
-    CHECK(::openpty(&master, &slave, name, nullptr, nullptr) == 0);
-    struct termios tio;
-    ::tcgetattr(slave, &tio);
-    ::cfmakeraw(&tio);
-    ::tcsetattr(slave, TCSANOW, &tio);
-    ::unlink(link.c_str());
-    CHECK(::symlink(name, link.c_str()) == 0);
-  }
-  void close_pair() {
-    if (master >= 0) ::close(master);
-    if (slave >= 0) ::close(slave);
-    master = slave = -1;
-  }
-  void send(const std::vector<std::uint8_t>& bytes) {
-    CHECK_EQUAL(static_cast<ssize_t>(bytes.size()), ::write(master, bytes.data(), bytes.size()));
-  }
-};
 
 std::string link_name() { return "/tmp/locopush_test_mocap_" + std::to_string(::getpid()); }
 
