@@ -25,23 +25,6 @@ double head_reach_m() {
   return h.offset_body_m.x() + h.radius_m;
 }
 
-// Appends waypoints along the straight line a -> b: slow-down zones of `zone_m` at either end
-// that have a corner, run at `turn_mps`, and `straight_mps` in between.
-void straight_with_turn_zones(std::vector<control::Waypoint>& out, double ax, double ay, double bx,
-                              double by, double straight_mps, double turn_mps, double zone_m,
-                              bool corner_at_start, bool corner_at_end) {
-  const double len = std::hypot(bx - ax, by - ay);
-  const double ux = (bx - ax) / len, uy = (by - ay) / len;
-  double s = 0.0;
-  if (corner_at_start) {
-    out.push_back({ax, ay, turn_mps});
-    s = zone_m;
-  }
-  const double s_end = corner_at_end ? len - zone_m : len;
-  out.push_back({ax + s * ux, ay + s * uy, straight_mps});
-  if (corner_at_end) out.push_back({ax + s_end * ux, ay + s_end * uy, turn_mps});
-}
-
 }  // namespace
 
 const char* to_string(Scenario s) {
@@ -112,35 +95,58 @@ ScenarioDef make_scenario(Scenario s, double x0) {
       break;
     }
     case Scenario::QuarterCircle: {
-      // S3: 0.3 m straight, a quarter circle of radius 1.5 m to the left, 0.3 m straight; at
-      // 0.3 m/s. The arc is a polyline of 24 chords (each 0.098 m, 3.75 deg of turn).
-      constexpr double kRadius = 1.5, kLead = 0.3, kSpeed = 0.3;
+      // S3: a quarter circle of radius 1.5 m to the left from the start, then 0.3 m straight;
+      // at 0.3 m/s. The arc is a polyline of 24 chords (each 0.098 m, 3.75 deg of turn).
+      constexpr double kRadius = 1.5, kRunOut = 0.3, kSpeed = 0.3;
       constexpr int kChords = 24;
-      d.path.push_back({x0, 0.0, kSpeed});
-      const double cx = x0 + kLead, cy = kRadius;
       for (int i = 0; i <= kChords; ++i) {
-        const double a = -0.5 * kPi + 0.5 * kPi * i / kChords;
-        d.path.push_back({cx + kRadius * std::cos(a), cy + kRadius * std::sin(a), kSpeed});
+        const double a = 0.5 * kPi * i / kChords;
+        d.path.push_back({x0 + kRadius * std::sin(a), kRadius * (1.0 - std::cos(a)), kSpeed});
       }
-      d.path.push_back({cx + kRadius, cy + kLead, 0.0});
+      d.path.push_back({x0 + kRadius, kRadius + kRunOut, 0.0});
       d.corner_blend_m = 0.05;  // half a chord: the heading turns smoothly along the arc
       d.duration_s = 20.0;
       break;
     }
     case Scenario::Obstacles: {
       // S4: a jog to the left between four obstacles: 1.5 m straight, a 60 deg left turn,
-      // 1.2 m, a 60 deg right turn, 1.5 m. 0.5 m/s on the straights, 0.1 m/s within 0.3 m of
-      // each corner. Every obstacle is at least 0.36 m from the path: clear of a box that
-      // follows it (half width 0.2 m, 0.28 m to a corner), in the way of one that does not.
+      // 1.2 m, a 60 deg right turn, 1.5 m, the corners rounded to arcs of radius 0.7 m (a
+      // pushed 0.4 m box cannot follow a much tighter turn: the head's offset on the face is
+      // limited to 0.14 m). 0.5 m/s on the straights, 0.1 m/s on the arcs and within 0.3 m of
+      // them. Every obstacle is at least 0.36 m from the corner polyline: clear of a box that
+      // follows the path (half width 0.2 m, 0.28 m to a corner), in the way of one that does not.
       const double c60 = 0.5, s60 = std::sqrt(3.0) / 2.0;
       const double p[4][2] = {{x0, 0.0},
                               {x0 + 1.5, 0.0},
                               {x0 + 1.5 + 1.2 * c60, 1.2 * s60},
                               {x0 + 3.0 + 1.2 * c60, 1.2 * s60}};
-      constexpr double kFast = 0.5, kTurn = 0.1, kZone = 0.3;
-      straight_with_turn_zones(d.path, p[0][0], p[0][1], p[1][0], p[1][1], kFast, kTurn, kZone, false, true);
-      straight_with_turn_zones(d.path, p[1][0], p[1][1], p[2][0], p[2][1], kFast, kTurn, kZone, true, true);
-      straight_with_turn_zones(d.path, p[2][0], p[2][1], p[3][0], p[3][1], kFast, kTurn, kZone, true, false);
+      constexpr double kFast = 0.5, kTurn = 0.1, kZone = 0.3, kRadius = 0.7;
+      constexpr int kArcChords = 12;
+      // The middle straight between the two arcs is only run fast if there is room to speed
+      // up and slow down again on it.
+      const double tangent60 = kRadius * std::tan(kPi / 6.0);
+      const bool middle_fast = 1.2 - 2.0 * tangent60 > 2.0 * kZone;
+      d.path.push_back({p[0][0], p[0][1], kFast});
+      for (int c = 1; c <= 2; ++c) {
+        const double inx = p[c][0] - p[c - 1][0], iny = p[c][1] - p[c - 1][1];
+        const double outx = p[c + 1][0] - p[c][0], outy = p[c + 1][1] - p[c][1];
+        const double lin = std::hypot(inx, iny), lout = std::hypot(outx, outy);
+        const double h_in = std::atan2(iny, inx);
+        double turn = std::atan2(outy, outx) - h_in;
+        turn = std::atan2(std::sin(turn), std::cos(turn));
+        const double tangent = kRadius * std::tan(0.5 * std::abs(turn));  // corner to arc ends
+        const double ax = p[c][0] - inx / lin * tangent, ay = p[c][1] - iny / lin * tangent;
+        // Slow down kZone before the arc, unless the straight before it is all slow already.
+        if (c == 1 || middle_fast) d.path.push_back({ax - inx / lin * kZone, ay - iny / lin * kZone, kTurn});
+        const double side = turn > 0.0 ? 1.0 : -1.0;  // left turn: centre on the left
+        const double cx = ax - side * std::sin(h_in) * kRadius, cy = ay + side * std::cos(h_in) * kRadius;
+        for (int i = 0; i <= kArcChords; ++i) {
+          const double h = h_in + turn * i / kArcChords;
+          d.path.push_back({cx + side * std::sin(h) * kRadius, cy - side * std::cos(h) * kRadius, kTurn});
+        }
+        const double bx = p[c][0] + outx / lout * tangent, by = p[c][1] + outy / lout * tangent;
+        if (c == 2 || middle_fast) d.path.push_back({bx + outx / lout * kZone, by + outy / lout * kZone, kFast});
+      }
       d.path.push_back({p[3][0], p[3][1], 0.0});
       const double y2 = p[2][1];
       d.obstacles = {
@@ -149,8 +155,8 @@ ScenarioDef make_scenario(Scenario s, double x0) {
           {x0 + 2.2, y2 + 0.61, 0.3, 0.2},  // ahead of the second corner
           {x0 + 3.0, 0.3, 0.4, 0.25},       // inside the second turn
       };
-      d.corner_blend_m = 0.15;
-      d.duration_s = 30.0;
+      d.corner_blend_m = 0.05;  // the arcs' chords are 0.06 m
+      d.duration_s = 40.0;
       break;
     }
     case Scenario::Custom:
