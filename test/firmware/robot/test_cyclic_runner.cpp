@@ -184,6 +184,8 @@ TEST(CyclicRunner, SigintSetsTheStopFlagThatTheDefaultStopSourceReads) {
   std::raise(SIGTERM);
   LONGS_EQUAL(SIGTERM, robot::stop_signal());
   robot::clear_stop_signal();
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
 }
 
 // ---- real-time preparation -------------------------------------------------------------------

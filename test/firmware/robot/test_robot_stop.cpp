@@ -79,7 +79,11 @@ TEST_GROUP(RobotStop) {
     config.period_us = 1000;
     config.stop_timeout_ticks = kHoldTicks + 100;
   }
-  void teardown() override { robot::clear_stop_signal(); }
+  void teardown() override {
+    robot::clear_stop_signal();
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+  }
 };
 
 TEST(RobotStop, SigintWhilePushingStandsStillThenDamps) {
@@ -94,7 +98,7 @@ TEST(RobotStop, SigintWhilePushingStandsStillThenDamps) {
 
   CHECK(rs == robot::RunStatus::Stopped);
   CHECK(stats.stop_cause == robot::StopCause::Signal);
-  CHECK(ticker.mode_at_signal == Mode::Push);
+  STRCMP_EQUAL("push", loop::to_string(ticker.mode_at_signal));
   // Push -> Hold (standing, the operator's stop) -> Damping after the hold time.
   CHECK_TRUE(ticker.modes_after.size() >= 2);
   CHECK(ticker.modes_after.front() == Mode::Hold);
@@ -132,7 +136,11 @@ TEST_GROUP(RobotStopBare) {
     config.period_us = 1000;
     config.stop_timeout_ticks = 50;
   }
-  void teardown() override { robot::clear_stop_signal(); }
+  void teardown() override {
+    robot::clear_stop_signal();
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+  }
 };
 
 namespace {
