@@ -129,6 +129,7 @@ int main(int argc, char** argv) {
   rt.prefault_stack_kib = rc.prefault_stack_kib;
   const robot::PrepareReport prep = robot::prepare_realtime(rt);
   robot::print_prepare_report(stdout, prep);
+  if (!prep.all_ok()) std::printf("%s: warning: not every real-time step worked (best effort)\n", kProgram);
   if (!robot::install_stop_handlers()) {
     std::fprintf(stderr, "%s: cannot install the signal handlers\n", kProgram);
     return 4;
