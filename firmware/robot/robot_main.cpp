@@ -224,6 +224,11 @@ int run(const char* config_file, bool check_only) {
     return kExitOk;
   }
 
+  std::printf("%s: controller %s, path %d waypoints (%.2f m), box %.2f kg %.2f x %.2f m mu %.2f; "
+              "buses %s %s %s %s imu %s, mocap %s @ %d\n",
+              kProgram, loop::to_string(g_config.controller), g_path.size(), g_path.length(), g_config.box_mass_kg,
+              g_config.box_depth_m, g_config.box_width_m, g_config.box_mu, g_config.can_leg[0], g_config.can_leg[1],
+              g_config.can_leg[2], g_config.can_leg[3], g_config.can_imu, g_config.mocap_device, g_config.mocap_baud);
   robot::RealtimeConfig rt;
   rt.mode = g_config.realtime;
   rt.cpu = g_config.cpu;
