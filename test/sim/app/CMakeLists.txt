@@ -33,3 +33,8 @@ if(LOCOPUSH_PYTHON3 AND NOT CMAKE_CROSSCOMPILING)
             $<TARGET_FILE:locopush_sim> ${CMAKE_CURRENT_BINARY_DIR}/bad_input)
   set_tests_properties(locopush_sim_smoke locopush_sim_bad_input PROPERTIES LABELS tool)
 endif()
+
+# The scenarios' outcomes in closed loop (a few seconds each natively; not in the sanitizer or
+# qemu suites, which run the shorter closed-loop tests of test/sim).
+locopush_add_test(NAME test_scenarios SOURCES test_scenarios.cpp LIBS locopush_scenarios
+  LABELS closed_loop)
