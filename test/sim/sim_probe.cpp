@@ -31,12 +31,25 @@ int main(int argc, char** argv) {
   auto& s1 = cfg.firmware.stage1;
   env("QRP", s2.q_roll_pitch); env("QP", s2.q_pxy); env("QW", s2.q_omega); env("QV", s2.q_vxy);
   env("RF", s2.r_force); env("QZ", s2.q_pz); env("QY", s2.q_yaw);
-  env("S1D", s1.r_offset); env("S1Y", s1.q_yaw); env("S1P", s1.q_pos); env("S1L", s1.guidance_lookahead_m); env("S1G", s1.max_heading_correction_rad);
+  env("S1D", s1.r_offset); env("S1Y", s1.q_yaw); env("S1P", s1.q_pos); env("S1L", s1.guidance_lookahead_m); env("S1F", s1.r_force); env("S1V", s1.q_vel); env("S1DD", s1.r_offset_change); env("S1G", s1.max_heading_correction_rad);
+  if (const char* mu = std::getenv("MU")) cfg.plant.box.mu = cfg.firmware.box.mu = std::atof(mu);
+  if (const char* m = std::getenv("MASS")) cfg.plant.box.mass_kg = cfg.firmware.box.mass_kg = std::atof(m);
   cfg.firmware.supervisor.overrun_limit = 64;
   cfg.firmware.supervisor.overrun_window_ticks = 2;
   control::Waypoint w[40];
   int n = 0;
-  if (radius > 0) {
+  if (std::getenv("STEPS")) {
+    // speed steps every 2 s of travel at the nominal speeds
+    const double v[4] = {0.1, 0.3, 0.2, 0.4};
+    double x = 0.48;
+    for (int i = 0; i < 4; ++i) { w[n++] = {x, 0.0, v[i]}; x += 2.0 * v[i]; }
+    w[n++] = {x, 0.0, 0.0};
+  } else if (std::getenv("SHARP")) {
+    const double fast = speed, slow = 0.1;
+    const control::Waypoint z[] = {{0.48, 0, fast}, {1.7, 0, slow}, {2.0, 0, slow}, {2.0, 0.3, fast},
+                                   {2.0, 1.5, slow}, {2.0, 1.8, slow}, {2.3, 1.8, fast}, {3.5, 1.8, 0}};
+    for (const auto& p : z) w[n++] = p;
+  } else if (radius > 0) {
     // quarter circle turning left, starting at the box centre heading +x
     for (int i = 0; i <= 30; ++i) {
       const double a = M_PI / 2 * i / 30;
