@@ -1,3 +1,6 @@
+# The WCET report (wcet_report, docs/wcet.md): its own folder.
+add_subdirectory(wcet)
+
 # Host benchmark of the generated QP solvers: mpc_bench --stage {1,2} --solves N ...
 # (see the header of mpc_bench.cpp and docs/solver.md). Not a test: it prints timings.
 if(NOT TARGET locopush_qp_reference)

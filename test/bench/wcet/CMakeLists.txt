@@ -1,0 +1,46 @@
+# The WCET report (host tool, see docs/wcet.md):
+#   wcet_report [--cycles N] --out DIR [--quick] [--no-callgrind] [--emulated]
+# It reads the firmware's call graphs (*.ci) under this build tree, runs `size` on the firmware
+# libraries and plots with plot_wcet.py, copied next to it in ${CMAKE_BINARY_DIR}/bin.
+if(NOT TARGET locopush_closed_loop)
+  return()
+endif()
+
+set(wcet_libraries locopush_model locopush_estimation locopush_control locopush_firmware locopush_mpc
+    locopush_hal)
+set(wcet_library_files)
+foreach(lib ${wcet_libraries})
+  list(APPEND wcet_library_files "${lib}=$<TARGET_FILE:${lib}>")
+endforeach()
+string(JOIN "," wcet_library_list ${wcet_library_files})
+
+# `size` of the same toolchain as the objects (aarch64-linux-gnu-size in the cross build).
+if(CMAKE_OBJDUMP)
+  string(REGEX REPLACE "objdump$" "size" wcet_size_tool "${CMAKE_OBJDUMP}")
+else()
+  set(wcet_size_tool size)
+endif()
+
+add_executable(wcet_report wcet_report.cpp)
+target_link_libraries(wcet_report PRIVATE locopush_closed_loop)
+target_compile_options(wcet_report PRIVATE -Wall -Wextra -Werror)
+target_compile_definitions(wcet_report PRIVATE
+  LOCOPUSH_WCET_BUILD_DIR="${CMAKE_BINARY_DIR}"
+  LOCOPUSH_WCET_LIBRARIES="${wcet_library_list}"
+  LOCOPUSH_WCET_SIZE_TOOL="${wcet_size_tool}"
+  LOCOPUSH_WCET_TARGET="${CMAKE_SYSTEM_PROCESSOR}$<$<BOOL:${CMAKE_CROSSCOMPILING}>: cross>")
+set_target_properties(wcet_report PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# The task libraries first: the report reads their call graphs and sizes.
+add_dependencies(wcet_report ${wcet_libraries})
+configure_file(plot_wcet.py ${CMAKE_BINARY_DIR}/bin/plot_wcet.py COPYONLY)
+
+locopush_add_test(NAME test_wcet_evt SOURCES test_evt.cpp LABELS unit)
+target_include_directories(test_wcet_evt PRIVATE ${PROJECT_SOURCE_DIR})
+
+# The report's numbers are consistent (host only: the quick run takes ~20 s).
+if(NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME wcet_report_consistency
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_wcet_report.py
+            $<TARGET_FILE:wcet_report> ${CMAKE_CURRENT_BINARY_DIR}/consistency)
+  set_tests_properties(wcet_report_consistency PROPERTIES LABELS tool TIMEOUT 300)
+endif()
