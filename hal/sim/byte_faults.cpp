@@ -17,15 +17,15 @@ const char* to_string(ByteFault f) {
   return "unknown";
 }
 
-bool FrameCorruptor::add(const ByteFaultWindow& w) {
+Status FrameCorruptor::add(const ByteFaultWindow& w) {
   if (n_windows_ >= kMaxWindows || w.until_us < w.from_us || w.amount < 1 ||
       w.amount > kMaxAmount || w.every < 1) {
-    return false;
+    return Status::BadConfig;
   }
   windows_[n_windows_].spec = w;
   windows_[n_windows_].seen = 0;
   ++n_windows_;
-  return true;
+  return Status::Ok;
 }
 
 bool FrameCorruptor::active(TimeUs now_us) const {

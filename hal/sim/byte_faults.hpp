@@ -5,6 +5,7 @@
 #pragma once
 
 #include "hal/mocap/mavlink.hpp"
+#include "hal/status.hpp"
 #include "hal/types.hpp"
 
 #include <cstddef>
@@ -52,9 +53,9 @@ class FrameCorruptor {
   explicit FrameCorruptor(std::uint32_t seed = 1) { reseed(seed); }
   void reseed(std::uint32_t seed) { state_ = seed != 0 ? seed : 0x9E3779B9u; }
 
-  /// False (nothing added) when all kMaxWindows are taken or the window is malformed
-  /// (until_us < from_us, amount outside 1..kMaxAmount, every < 1).
-  bool add(const ByteFaultWindow& w);
+  /// Ok, or BadConfig (nothing added) when all kMaxWindows are taken or the window is
+  /// malformed (until_us < from_us, amount outside 1..kMaxAmount, every < 1).
+  Status add(const ByteFaultWindow& w);
   void clear() { n_windows_ = 0; }
   /// True when a window covers `now_us`.
   bool active(TimeUs now_us) const;

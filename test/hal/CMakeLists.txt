@@ -30,7 +30,8 @@ locopush_add_test(NAME test_hal_posix_clock
   SOURCES test_posix_clock.cpp
   LIBS locopush_hal)
 
-# The mocap link's faults through the pty, the stream spoiled by the simulation's injector.
+# The mocap link's faults through the pty, the stream spoiled by the simulation's injector
+# (which has its own tests here).
 locopush_add_test(NAME test_hal_serial_mocap_faults
-  SOURCES test_serial_mocap_faults.cpp
+  SOURCES test_serial_mocap_faults.cpp test_byte_faults.cpp
   LIBS locopush_hal locopush_hal_sim util)

@@ -126,7 +126,7 @@ TEST(SerialMocapFaults, ANaNOrInfInACrcValidFrameIsRejectedAndCounted) {
 }
 
 TEST(SerialMocapFaults, EachFrameWithABadCrcIsCountedAndCostsNothingElse) {
-  CHECK_TRUE(corruptor.add(window(ByteFault::BadCrc, 0, 1000 * kPeriodUs, 1, 3)));
+  CHECK(corruptor.add(window(ByteFault::BadCrc, 0, 1000 * kPeriodUs, 1, 3)) == Status::Ok);
   stream(90);
   const std::uint32_t hit = corruptor.counters().hits[static_cast<int>(ByteFault::BadCrc)];
   UNSIGNED_LONGS_EQUAL(30, hit);
@@ -140,7 +140,7 @@ TEST(SerialMocapFaults, EachFrameWithABadCrcIsCountedAndCostsNothingElse) {
 TEST(SerialMocapFaults, ATruncatedFrameIsLostAloneAndTheNextOneIsFound) {
   // The cut frame's header asks for bytes that the next frame's start supplies: its CRC
   // fails and the parser finds the next frame's magic inside what it had taken as payload.
-  CHECK_TRUE(corruptor.add(window(ByteFault::Truncate, 0, 1000 * kPeriodUs, 5, 4)));
+  CHECK(corruptor.add(window(ByteFault::Truncate, 0, 1000 * kPeriodUs, 5, 4)) == Status::Ok);
   stream(80);
   const std::uint32_t hit = corruptor.counters().hits[static_cast<int>(ByteFault::Truncate)];
   UNSIGNED_LONGS_EQUAL(20, hit);
@@ -153,8 +153,8 @@ TEST(SerialMocapFaults, ATruncatedFrameIsLostAloneAndTheNextOneIsFound) {
 TEST(SerialMocapFaults, RepeatedFramesAreDroppedAsDuplicatesOrOutOfOrder) {
   // Two frames back is the same body's previous frame (a duplicate), four back the one
   // before it (out of order).
-  CHECK_TRUE(corruptor.add(window(ByteFault::WrongSequence, 0, 40 * kPeriodUs, 2, 1)));
-  CHECK_TRUE(corruptor.add(window(ByteFault::WrongSequence, 40 * kPeriodUs, 80 * kPeriodUs, 4, 1)));
+  CHECK(corruptor.add(window(ByteFault::WrongSequence, 0, 40 * kPeriodUs, 2, 1)) == Status::Ok);
+  CHECK(corruptor.add(window(ByteFault::WrongSequence, 40 * kPeriodUs, 80 * kPeriodUs, 4, 1)) == Status::Ok);
   stream(80);
   UNSIGNED_LONGS_EQUAL(80, delivered.size());  // every frame itself got through, once
   CHECK_EQUAL(38u, link->parser_counters().duplicates);    // frames 2..39 were preceded by a repeat
@@ -169,7 +169,7 @@ TEST(SerialMocapFaults, NoCorruptedPoseGetsThroughAMixOfEveryKindOfCorruption) {
                              ByteFault::GarbageBurst, ByteFault::Truncate,  ByteFault::BadCrc};
   const int amounts[] = {3, 4, 6, 60, 9, 1};
   for (int k = 0; k < 6; ++k) {
-    CHECK_TRUE(corruptor.add(window(kinds[k], 0, 1000 * kPeriodUs, amounts[k], 2 + k)));
+    CHECK(corruptor.add(window(kinds[k], 0, 1000 * kPeriodUs, amounts[k], 2 + k)) == Status::Ok);
   }
   stream(600);
   const std::uint32_t untouched = 600 - corruptor.counters().frames_hit;

@@ -13,6 +13,7 @@
 #include "test/sim/faults/fault_support.hpp"
 
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <functional>
 #include <map>
@@ -150,6 +151,13 @@ hal::sim::ByteFaultWindow bytes(ByteFault kind, hal::TimeUs length_us, int amoun
   return w;
 }
 
+void check(hal::Status s) {
+  if (s != hal::Status::Ok) {
+    std::fprintf(stderr, "fault_table: the injector refused a window (%s)\n", hal::status_name(s));
+    std::exit(2);
+  }
+}
+
 std::vector<Row> rows() {
   std::vector<Row> r;
   const std::vector<std::string> mavlink_rejects = {
@@ -178,7 +186,7 @@ std::vector<Row> rows() {
   {
     Row w{"corrupted mocap bytes, 150 ms", "3 bit flips in every frame for 150 ms (byte stream)",
           nullptr,
-          [](sim::ClosedLoop& l) { l.mocap().corruptor().add(bytes(ByteFault::BitFlips, 150 * kMs, 3)); },
+          [](sim::ClosedLoop& l) { check(l.mocap().corruptor().add(bytes(ByteFault::BitFlips, 150 * kMs, 3))); },
           mavlink_rejects, 600 * kMs, true};
     w.reaction_counters.push_back("fault mocap_stale");
     r.push_back(w);
@@ -206,7 +214,7 @@ std::vector<Row> rows() {
     const ByteFault kind = s.kind;
     const int amount = s.amount;
     r.push_back({s.fault, s.injected, nullptr,
-                 [kind, amount](sim::ClosedLoop& l) { l.mocap().corruptor().add(bytes(kind, 30 * kMs, amount)); },
+                 [kind, amount](sim::ClosedLoop& l) { check(l.mocap().corruptor().add(bytes(kind, 30 * kMs, amount))); },
                  mavlink_rejects, 300 * kMs, true});
   }
   r.push_back({"NaN in an IMU sample", "one sample's quaternion NaN (plant)",

@@ -52,7 +52,7 @@ TEST_GROUP(ClosedLoopFaults) {
 TEST(ClosedLoopFaults, CorruptedMocapBytesForLongerThanTheStaleLimitHoldThenPushResumes) {
   start(push_config(true));
   // Every frame of 150 ms gets three bits flipped; the CRC catches each.
-  CHECK_TRUE(mocap().corruptor().add(window(ByteFault::BitFlips, kOnset, 150 * kMs, 3)));
+  CHECK(mocap().corruptor().add(window(ByteFault::BitFlips, kOnset, 150 * kMs, 3)) == hal::Status::Ok);
   advance(*loop, kOnset);
   CHECK(mode() == Mode::Push);
   const std::uint32_t received = mocap().stats().frames_received;
@@ -95,7 +95,7 @@ TEST(ClosedLoopFaults, ShortBurstsOfEveryKindOfCorruptionNeitherLeavePushNorGetT
                           {ByteFault::WrongSequence, 4}};
   hal::TimeUs t = kOnset;
   for (const Burst& b : bursts) {
-    CHECK_TRUE(mocap().corruptor().add(window(b.kind, t, 30 * kMs, b.amount)));
+    CHECK(mocap().corruptor().add(window(b.kind, t, 30 * kMs, b.amount)) == hal::Status::Ok);
     t += 70 * kMs;
   }
   advance(*loop, kOnset);
