@@ -74,7 +74,8 @@ def main():
             check(t["overruns"] == 0, name + ": overruns counted, yet max within the budget")
         if t["overruns"] == 0:
             check(t["max_us"] < t["budget_us"] + 0.5, name + ": max above budget, no overrun counted")
-        check(t["stack_bytes"] is not None and t["stack_bytes"] > 0, name + ": no stack figure")
+        if r["stack"]["call_graph_files"] > 0:  # GCC's -fcallgraph-info (not with clang)
+            check(t["stack_bytes"] is not None and t["stack_bytes"] > 0, name + ": no stack figure")
         check(t["instructions"] is None or t["instructions"] > 0, name + ": instructions not positive")
         e = t["evt"]
         check(e["blocks"] * e["block_size"] <= t["samples"], name + ": more block samples than runs")

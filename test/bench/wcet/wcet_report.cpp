@@ -6,7 +6,8 @@
 // split over episodes that each start from boot: stand-up, balance, a walk to the box, pushes
 // along a straight line, a curve and a zigzag, a path that ends, with faults (mocap blackouts,
 // a NaN from the IMU, the box yanked away so contact is lost and the robot re-approaches), and
-// every 90 ms both MPC stages forced to their iteration cap for one solve each. Every task's run
+// every 90 ms (except while approaching the box) both MPC stages forced to their iteration cap
+// for one solve each. Every task's run
 // time is taken from the executive's own measurement (TaskStats::last_ns) after every tick.
 //
 // Then: per-task statistics and overruns, a Gumbel fit to block maxima (test/bench/wcet/evt.hpp)
@@ -222,6 +223,8 @@ struct RunRecord {
   std::uint64_t mode_ticks[loop::kModeCount] = {};
   std::map<unsigned, std::uint64_t> contact_patterns;  ///< stance bitmask -> ticks (walking)
   std::uint64_t stage1_solves = 0, stage2_solves = 0, stage1_at_cap = 0, stage2_at_cap = 0;
+  std::uint64_t stage1_forced = 0, stage2_forced = 0;      ///< solves inside a cap burst
+  std::uint64_t stage1_failed_free = 0, stage2_failed_free = 0;  ///< unsolved outside the bursts
   std::uint64_t falls = 0, episodes = 0;
   std::map<std::string, std::uint32_t> faults;
   std::vector<std::string> episode_lines;
@@ -242,7 +245,9 @@ void run_episode(const Episode& e, long ticks, RunRecord& r) {
   long done = 0;
   for (; done < ticks; ++done) {
     const std::uint32_t k = fw.ticks();
-    const bool forced = burst_at(k);
+    // Not while approaching: there stage 2's failures are never reset (only stage 1's plans do
+    // that, in Push), so bursts 90 ms apart would add up to a SolverFailed hold on every walk.
+    const bool forced = burst_at(k) && fw.mode() != Mode::Approach;
     fw.force_solver_iteration_cap(forced);
     const loop::FirmwareCounters before = fw.counters();
     loop->tick();
@@ -269,11 +274,15 @@ void run_episode(const Episode& e, long ticks, RunRecord& r) {
     if (solved1) {
       ++r.stage1_solves;
       if (fw.contact_plan().qp.status == mpc::QpStatus::IterationCap) ++r.stage1_at_cap;
+      if (forced) ++r.stage1_forced;
+      if (!forced && fw.contact_plan().qp.status != mpc::QpStatus::Solved) ++r.stage1_failed_free;
       if (!forced) r.problems1.offer(fw.stage1_optimizer().problem());
     }
     if (solved2) {
       ++r.stage2_solves;
       if (fw.stage2_output().qp.status == mpc::QpStatus::IterationCap) ++r.stage2_at_cap;
+      if (forced) ++r.stage2_forced;
+      if (!forced && fw.stage2_output().qp.status != mpc::QpStatus::Solved) ++r.stage2_failed_free;
       if (!forced) r.problems2.offer(fw.stage2_mpc().problem());
     }
     const Mode m = fw.mode();
@@ -1092,7 +1101,10 @@ int main(int argc, char** argv) {
       << ", \"indirect_call_bound_bytes\": " << stack.indirect_bound << "},\n";
     j << "  \"instructions_note\": \"" << json_escape(cg.note) << "\",\n";
     j << "  \"solves\": {\"stage1\": " << rec->stage1_solves << ", \"stage1_at_cap\": " << rec->stage1_at_cap
-      << ", \"stage2\": " << rec->stage2_solves << ", \"stage2_at_cap\": " << rec->stage2_at_cap << "},\n";
+      << ", \"stage2\": " << rec->stage2_solves << ", \"stage2_at_cap\": " << rec->stage2_at_cap
+      << ", \"stage1_forced\": " << rec->stage1_forced << ", \"stage2_forced\": " << rec->stage2_forced
+      << ", \"stage1_unsolved_outside_bursts\": " << rec->stage1_failed_free
+      << ", \"stage2_unsolved_outside_bursts\": " << rec->stage2_failed_free << "},\n";
     j << "  \"load_average\": {\"before\": \"" << load_before << "\", \"after\": \"" << load_after << "\"},\n";
     j << "  \"run_seconds\": " << num(run_s, 1) << "\n";
     j << "}\n";
@@ -1115,7 +1127,10 @@ int main(int argc, char** argv) {
   md << "- Run: " << o.cycles << " ticks (" << num(o.cycles * 1e-3, 1) << " s simulated, " << num(run_s, 1)
      << " s wall) in " << rec->episodes << " episodes; " << rec->stage1_solves << " stage 1 solves ("
      << rec->stage1_at_cap << " at the iteration cap), " << rec->stage2_solves << " stage 2 solves ("
-     << rec->stage2_at_cap << " at the cap)\n";
+     << rec->stage2_at_cap << " at the cap); inside the bursts " << rec->stage1_forced << " + " << rec->stage2_forced
+     << " solves ran without convergence test (the rest of them stopped early on a numerical failure or an "
+        "infeasibility certificate once the iterate was all but exact); outside them "
+     << rec->stage1_failed_free << " + " << rec->stage2_failed_free << " solves ended unsolved\n";
   md << "- Load average (/proc/loadavg) before the run: " << load_before << "; after: " << load_after << " ("
      << sysconf(_SC_NPROCESSORS_ONLN) << " CPUs online)\n";
   if (plat.emulated) md << "- **Timings are emulated (qemu-user): they say nothing about the robot computer's speed.**\n";
