@@ -910,17 +910,21 @@ void write_histograms(const fs::path& file, const std::vector<TaskReport>& tasks
   for (std::size_t i = 0; i < tasks.size(); ++i) {
     const TaskReport& t = tasks[i];
     const std::vector<double>& x = r.task[static_cast<int>(t.spec->id)].us;
+    // Log-spaced bins: the body (around a microsecond) and the tail (milliseconds) both show.
     const int bins = 120;
-    const double lo = t.min_us, hi = std::max(t.max_us, t.min_us + 1e-3);
+    const double lo = std::max(t.min_us, 0.01), hi = std::max(t.max_us, lo * 1.01);
+    const double step = std::log(hi / lo) / bins;
     std::vector<std::uint64_t> counts(bins, 0);
     for (double v : x) {
-      int b = static_cast<int>((v - lo) / (hi - lo) * bins);
+      const int b = v <= lo ? 0 : static_cast<int>(std::log(v / lo) / step);
       counts[static_cast<std::size_t>(std::clamp(b, 0, bins - 1))]++;
     }
     j << "  {\"name\": \"" << t.spec->name << "\", \"budget_us\": " << t.spec->budget_us
       << ", \"max_us\": " << num(t.max_us) << ", \"p999_us\": " << num(t.p999_us)
-      << ", \"pwcet_us\": " << num(t.pwcet_us) << ", \"lo_us\": " << num(lo) << ", \"hi_us\": " << num(hi)
-      << ", \"counts\": [";
+      << ", \"median_us\": " << num(t.median_us) << ", \"pwcet_us\": " << num(t.pwcet_us)
+      << ", \"edges_us\": [";
+    for (int b = 0; b <= bins; ++b) j << (b ? "," : "") << num(lo * std::exp(step * b), 4);
+    j << "], \"counts\": [";
     for (int b = 0; b < bins; ++b) j << (b ? "," : "") << counts[static_cast<std::size_t>(b)];
     j << "]}" << (i + 1 < tasks.size() ? "," : "") << "\n";
   }
@@ -1127,10 +1131,11 @@ int main(int argc, char** argv) {
   md << "- Run: " << o.cycles << " ticks (" << num(o.cycles * 1e-3, 1) << " s simulated, " << num(run_s, 1)
      << " s wall) in " << rec->episodes << " episodes; " << rec->stage1_solves << " stage 1 solves ("
      << rec->stage1_at_cap << " at the iteration cap), " << rec->stage2_solves << " stage 2 solves ("
-     << rec->stage2_at_cap << " at the cap); inside the bursts " << rec->stage1_forced << " + " << rec->stage2_forced
-     << " solves ran without convergence test (the rest of them stopped early on a numerical failure or an "
-        "infeasibility certificate once the iterate was all but exact); outside them "
-     << rec->stage1_failed_free << " + " << rec->stage2_failed_free << " solves ended unsolved\n";
+     << rec->stage2_at_cap << " at the cap). The bursts ran " << rec->stage1_forced << " stage 1 and "
+     << rec->stage2_forced << " stage 2 solves without a convergence test; those that did not reach the cap "
+        "stopped early on a numerical failure or an infeasibility certificate once the iterate was all but exact. "
+        "Outside the bursts " << rec->stage1_failed_free << " stage 1 and " << rec->stage2_failed_free
+     << " stage 2 solves ended unsolved.\n";
   md << "- Load average (/proc/loadavg) before the run: " << load_before << "; after: " << load_after << " ("
      << sysconf(_SC_NPROCESSORS_ONLN) << " CPUs online)\n";
   if (plat.emulated) md << "- **Timings are emulated (qemu-user): they say nothing about the robot computer's speed.**\n";
