@@ -21,7 +21,7 @@ using loop::Mode;
 namespace {
 
 constexpr hal::TimeUs kSecond = 1000000;
-constexpr std::uint32_t kHoldTicks = 300;
+constexpr std::uint32_t kHoldTicks = 200;
 
 sim::ClosedLoopConfig push_config() {
   sim::ClosedLoopConfig c;
@@ -30,10 +30,13 @@ sim::ClosedLoopConfig push_config() {
   // CPU time is real even here; overruns on a loaded machine must not decide the outcome.
   c.firmware.supervisor.overrun_limit = 64;
   c.firmware.supervisor.overrun_window_ticks = 1;
+  // A quicker start than the default (1.5 s stand-up, 0.5 s settle) keeps the test short.
+  c.firmware.supervisor.stand_up_us = 800000;
+  c.firmware.supervisor.balance_settle_us = 300000;
   return c;
 }
 
-// The closed loop, raising SIGINT once the firmware has pushed for 100 ms (or at 6 s of
+// The closed loop, raising SIGINT once the firmware has pushed for 100 ms (or at 4 s of
 // simulated time, so a push that never starts fails the test instead of hanging it), and
 // recording the modes it passes through afterwards.
 struct SignallingLoop {
@@ -43,7 +46,7 @@ struct SignallingLoop {
     const Mode m = loop.firmware().mode();
     if (!raised) {
       push_ticks += m == Mode::Push ? 1 : 0;
-      if (push_ticks >= 100 || loop.now_us() >= 6 * kSecond) {
+      if (push_ticks >= 100 || loop.now_us() >= 4 * kSecond) {
         mode_at_signal = m;
         raised = true;
         std::raise(SIGINT);
