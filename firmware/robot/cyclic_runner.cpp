@@ -18,7 +18,7 @@ const char* to_string(StopCause c) {
   switch (c) {
     case StopCause::None: return "none";
     case StopCause::Signal: return "signal";
-    case StopCause::TickLimit: return "duration";
+    case StopCause::Duration: return "duration";
   }
   return "unknown";
 }

@@ -7,7 +7,7 @@
 // points it slept through are not made up with a burst of ticks: they count as missed and the
 // tick runs for the newest grid point that has passed.
 //
-// Stopping: once stop_requested() says so (a signal) or the tick limit is reached, the runner
+// Stopping: once stop_requested() says so (a signal) or the duration is reached, the runner
 // calls target.request_stop() once and keeps ticking until target.stopped() (for the firmware:
 // it is in Damping), at most stop_timeout_ticks more ticks.
 //
@@ -24,7 +24,9 @@ namespace locopush::robot {
 struct LoopConfig {
   hal::TimeUs period_us = 1000;
   hal::TimeUs late_threshold_us = 200;
-  std::uint64_t max_ticks = 0;            ///< stop after this many ticks; 0: no limit
+  /// Stop once this many periods have passed since the start (ticks run plus ticks missed, so
+  /// it is a duration even on a machine that misses ticks); 0: no limit.
+  std::uint64_t max_periods = 0;
   std::uint64_t stop_timeout_ticks = 5000;  ///< ticks allowed from the stop request to stopped()
 };
 
@@ -34,7 +36,7 @@ enum class RunStatus : std::uint8_t {
 };
 const char* to_string(RunStatus s);
 
-enum class StopCause : std::uint8_t { None, Signal, TickLimit };
+enum class StopCause : std::uint8_t { None, Signal, Duration };
 const char* to_string(StopCause c);
 
 /// What the loop saw. Wake-up lateness in bins of kLateBinUs; the last bin holds the rest.
@@ -102,8 +104,8 @@ RunStatus run_cyclic(Target& target, hal::Clock& clock, const LoopConfig& config
       StopCause cause = StopCause::None;
       if (stop_requested != nullptr && stop_requested()) {
         cause = StopCause::Signal;
-      } else if (config.max_ticks > 0 && stats.ticks >= config.max_ticks) {
-        cause = StopCause::TickLimit;
+      } else if (config.max_periods > 0 && stats.ticks + stats.missed_ticks >= config.max_periods) {
+        cause = StopCause::Duration;
       }
       if (cause != StopCause::None) {
         stopping = true;

@@ -258,7 +258,7 @@ int run(const char* config_file, bool check_only) {
   robot::LoopConfig lc;
   lc.period_us = loop::kTickUs;
   lc.late_threshold_us = g_config.late_threshold_us;
-  lc.max_ticks = static_cast<std::uint64_t>(g_config.duration_s * 1e6 / loop::kTickUs + 0.5);
+  lc.max_periods = static_cast<std::uint64_t>(g_config.duration_s * 1e6 / loop::kTickUs + 0.5);
   lc.stop_timeout_ticks = g_config.stop_hold_ms * 1000u / loop::kTickUs + 1000u;
   robot::FirmwareTarget<loop::DefaultFirmware, loop::DefaultFirmware> target(
       firmware, firmware, g_config.stop_hold_ms * 1000u / loop::kTickUs);

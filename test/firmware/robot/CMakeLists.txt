@@ -47,3 +47,12 @@ add_test(NAME robot_will_not_run_without_devices COMMAND ${CMAKE_COMMAND}
   -DEXPECT_CODE=3 "-DEXPECT_OUTPUT=refusing to start: devices missing" "-DFORBID_OUTPUT=realtime \\("
   -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
 set_tests_properties(robot_will_not_run_without_devices PROPERTIES LABELS tool)
+
+# locopush_robot on vcan inside a user-mode Linux guest: --check passes, a 1 s run and a
+# SIGINT-stopped run end in Damping with motor replies over SocketCAN (label "integration").
+if(NOT CMAKE_CROSSCOMPILING)  # the guest runs host binaries (test/integration builds the emulator)
+  add_test(NAME uml_robot
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/uml/run_uml_robot.sh $<TARGET_FILE:locopush_robot>
+            $<TARGET_FILE:can_motor_emulator> $<TARGET_FILE:uml_insmod> ${data}/straight.csv)
+  set_tests_properties(uml_robot PROPERTIES LABELS integration TIMEOUT 240 SKIP_RETURN_CODE 77)
+endif()

@@ -77,7 +77,7 @@ TEST_GROUP(CyclicRunner) {
     config.late_threshold_us = 200;
   }
   RunStatus run_ticks(std::uint64_t n) {
-    config.max_ticks = n;
+    config.max_periods = n;
     return robot::run_cyclic(target, clock, config, stats, never);
   }
 };
@@ -127,8 +127,9 @@ TEST(CyclicRunner, ATickLongerThanAPeriodMissesGridPointsInsteadOfBursting) {
   LONGS_EQUAL(start + 8000, target.tick_times[6]);
   LONGS_EQUAL(1, stats.late_wakeups);
   LONGS_EQUAL(2500, stats.max_tick_us);
-  // 20 ticks spanned 21 grid points: the 20th ran at start + 21 ms.
-  LONGS_EQUAL(start + 21000, stats.last_deadline_us);
+  // The limit is a duration: 20 periods, of which one was missed, make 19 ticks.
+  LONGS_EQUAL(19, target.ticks);
+  LONGS_EQUAL(start + 20000, stats.last_deadline_us);
 }
 
 TEST(CyclicRunner, AStallOfManyPeriodsCountsEveryGridPointSkipped) {
@@ -138,6 +139,7 @@ TEST(CyclicRunner, AStallOfManyPeriodsCountsEveryGridPointSkipped) {
   LONGS_EQUAL(4, stats.missed_ticks);
   LONGS_EQUAL(start + 7000 + 200, target.tick_times[2]);  // runs for the newest grid point passed
   LONGS_EQUAL(start + 8000, clock.deadlines[3]);
+  LONGS_EQUAL(6, target.ticks);  // 10 periods: 6 ticks and 4 missed
 }
 
 TEST(CyclicRunner, TheLatenessHistogramGivesQuantiles) {
@@ -168,7 +170,7 @@ TEST(CyclicRunner, ATargetThatNeverStopsEndsInAStopTimeout) {
   config.stop_timeout_ticks = 25;
   CHECK(run_ticks(10) == RunStatus::StopTimeout);
   LONGS_EQUAL(35, target.ticks);
-  CHECK(stats.stop_cause == robot::StopCause::TickLimit);
+  CHECK(stats.stop_cause == robot::StopCause::Duration);
 }
 
 TEST(CyclicRunner, SigintSetsTheStopFlagThatTheDefaultStopSourceReads) {

@@ -171,10 +171,10 @@ TEST(RobotStopBare, BeforeTheRobotStandsAStopDampsAtOnce) {
 
 TEST(RobotStopBare, TheDurationLimitStopsLikeASignal) {
   robot::FirmwareTarget<loop::DefaultFirmware, loop::DefaultFirmware> target(*firmware, *firmware, kHoldTicks);
-  config.max_ticks = 40;
+  config.max_periods = 40;
   const robot::RunStatus rs = robot::run_cyclic(target, clock, config, stats);
   CHECK(rs == robot::RunStatus::Stopped);
-  CHECK(stats.stop_cause == robot::StopCause::TickLimit);
+  CHECK(stats.stop_cause == robot::StopCause::Duration);
   LONGS_EQUAL(0, robot::stop_signal());
   CHECK(firmware->mode() == Mode::Damping);
 }

@@ -138,7 +138,7 @@ int main(int argc, char** argv) {
   robot::LoopConfig lc;
   lc.period_us = loop::kTickUs;
   lc.late_threshold_us = rc.late_threshold_us;
-  lc.max_ticks = static_cast<std::uint64_t>(duration_s * 1e6 / loop::kTickUs + 0.5);
+  lc.max_periods = static_cast<std::uint64_t>(duration_s * 1e6 / loop::kTickUs + 0.5);
   lc.stop_timeout_ticks = rc.stop_hold_ms * 1000u / loop::kTickUs + 1000u;
   robot::FirmwareTarget<sim::ClosedLoop, loop::DefaultFirmware> target(
       *closed_loop, closed_loop->firmware(), rc.stop_hold_ms * 1000u / loop::kTickUs);
