@@ -688,7 +688,7 @@ std::vector<LibrarySize> library_sizes() {
 // ---- instructions per task (callgrind) ----------------------------------------------------------------------
 
 /// Reads one callgrind dump (uncompressed names): inclusive Ir and calls per function.
-void read_callgrind(const std::string& file, std::map<std::string, double>& inclusive,
+[[maybe_unused]] void read_callgrind(const std::string& file, std::map<std::string, double>& inclusive,
                     std::map<std::string, double>& calls) {
   std::ifstream in(file);
   std::string line, fn, cfn;
@@ -953,8 +953,11 @@ int main(int argc, char** argv) {
 
   // ---- the run ----
   auto rec = std::make_unique<RunRecord>();
-  rec->problems1.capacity = o.quick ? 12 : 120;
-  rec->problems2.capacity = o.quick ? 12 : 120;
+  // Problems re-solved for the solver bound: 120 for the default run, fewer for short runs
+  // (each costs 31 x repeats solves; under qemu that is what takes the time).
+  const std::size_t problems = o.quick ? 12 : static_cast<std::size_t>(std::clamp(o.cycles / 2000L, 12L, 120L));
+  rec->problems1.capacity = problems;
+  rec->problems2.capacity = problems;
   long left = o.cycles;
   for (int e = 0; left > 0; e = (e + 1) % kEpisodeCount) {
     const long n = std::min<long>(left, kEpisodes[e].duration_us / loop::kTickUs);
