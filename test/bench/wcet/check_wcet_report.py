@@ -99,9 +99,11 @@ def main():
     check(m["firmware_object_bytes"] > 0 and m["text_bytes"] > 0, "static memory figures missing")
     # Solvers: the bound is cap x iteration + fixed, and the run hit the cap.
     for b in r["solver_bounds"]:
-        check(close(b["bound_us"], b["fixed_us"] + b["iteration_cap"] * b["worst_iteration_us"]),
-              b["stage"] + ": bound != fixed + cap x iteration")
-        check(b["problems"] > 0 and b["worst_iteration_us"] > 0, b["stage"] + ": no iteration measured")
+        check(b["problems"] > 0 and b["bound_us"] is not None and b["worst_iteration_us"] > 0,
+              b["stage"] + ": no iteration measured")
+        if b["bound_us"] is not None:
+            check(close(b["bound_us"], b["fixed_us"] + b["iteration_cap"] * b["worst_iteration_us"]),
+                  b["stage"] + ": bound != fixed + cap x iteration")
     check(r["solves"]["stage1_at_cap"] > 0 and r["solves"]["stage2_at_cap"] > 0, "no solve ran to its cap")
     for name, b in zip(("stage1_mpc", "stage2_mpc"), r["solver_bounds"]):
         check(tasks[name]["max_iterations_seen"] == b["iteration_cap"], name + ": the cap was never reached")

@@ -394,7 +394,7 @@ SolverBound measure_solver(const std::vector<typename Qp::Problem>& problems, in
     b.per_iteration_us = slopes.back();
     b.median_iteration_us = wcet::sorted_quantile(slopes, 0.5);
   }
-  b.bound_us = b.fixed_us + cap * b.per_iteration_us;
+  b.bound_us = slopes.empty() ? NAN : b.fixed_us + cap * b.per_iteration_us;  // NaN: nothing measured
   return b;
 }
 
