@@ -1,6 +1,15 @@
 # The WCET report (wcet_report, docs/wcet.md): its own folder.
 add_subdirectory(wcet)
 
+# Wall time per tick of the whole closed loop, per-task totals and the real-time factor:
+# loop_bench [--seconds S] [--speed MPS] [--controller fixed|heuristic|hmpc] [--repeat R].
+# Not a test: it prints timings.
+if(TARGET locopush_closed_loop)
+  add_executable(loop_bench loop_bench.cpp)
+  target_link_libraries(loop_bench PRIVATE locopush_closed_loop)
+  target_compile_options(loop_bench PRIVATE -Wall -Wextra -Werror)
+endif()
+
 # Host benchmark of the generated QP solvers: mpc_bench --stage {1,2} --solves N ...
 # (see the header of mpc_bench.cpp and docs/solver.md). Not a test: it prints timings.
 if(NOT TARGET locopush_qp_reference)
