@@ -363,6 +363,9 @@ void Firmware<S1, S2>::stage2() {
   if (st == control::LocoStatus::Ok) {
     for (int leg = 0; leg < kNumLegs; ++leg) grf_[leg] = out2_.grf_world_N[0][leg];
     ++counters_.stage2_solves;
+    // Walking to the box, stage 2 is the only solver: its success ends a run of failures
+    // (in Push, stage 1's plans do; a stage-2 success on a shifted plan must not).
+    if (m == Mode::Approach) plan_ok_ = true;
   } else {
     ++counters_.stage2_failures;
     plan_failed_ = true;  // the forces of the last solve stay in force

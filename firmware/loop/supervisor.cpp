@@ -146,6 +146,7 @@ Mode Supervisor::update(const SupervisorInput& in) {
       break;
     }
     case Mode::Hold:
+      if (in.stop_requested) break;  // a stop holds, whatever the hold was for
       switch (hold_reason_) {
         case Fault::Stop:
         case Fault::PathDone:

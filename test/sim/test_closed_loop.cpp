@@ -192,3 +192,25 @@ TEST(ClosedLoop, TenThousandTicksOfTheWholeStackAllocateNothing) {
   UNSIGNED_LONGS_EQUAL(0, counts.allocations());
   CHECK_TRUE(loop->firmware().stats(loop::TaskId::Stage2).runs > 3000);
 }
+
+TEST(ClosedLoop, IsolatedStageTwoFailuresOnTheWayToTheBoxDoNotAddUpToAHold) {
+  // One failed stage-2 solve every 90 ms while walking to a box 0.5 m away: each is followed by
+  // good solves, so none of them is the fourth failure in a row that SPEC's "at most 3" means.
+  start(straight_config(0.5, 0.0));
+  advance(*loop, 2100000);
+  CHECK(loop->firmware().mode() == Mode::Approach);
+  const std::uint32_t failures_before = loop->firmware().counters().stage2_failures;
+  bool pushed = false;
+  while (loop->now_us() < 7 * kSecond && !pushed) {
+    loop->firmware().force_solver_iteration_cap(true);
+    advance(*loop, loop->now_us() + 3000);  // one stage-2 solve at its cap
+    loop->firmware().force_solver_iteration_cap(false);
+    advance(*loop, loop->now_us() + 87000);
+    CHECK(loop->firmware().mode() != Mode::Hold);
+    pushed = loop->firmware().mode() == Mode::Push;
+  }
+  CHECK_TRUE(pushed);
+  CHECK_TRUE(loop->firmware().counters().stage2_failures - failures_before >= 4);
+  CHECK_EQUAL(0u, loop->firmware().supervisor().fault_count(Fault::SolverFailed));
+  CHECK_TRUE(loop->all_commands_valid());
+}

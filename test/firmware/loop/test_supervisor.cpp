@@ -79,6 +79,17 @@ TEST(Supervisor, StaleMocapHoldsAndResumesAfterAHundredHealthyMilliseconds) {
   CHECK_EQUAL(1u, sup.fault_count(Fault::MocapStale));
 }
 
+TEST(Supervisor, AStopDuringAMocapHoldKeepsHoldingWhenTheMocapComesBack) {
+  reach_push();
+  SupervisorInput stale = healthy(0);
+  stale.mocap_stale = true;
+  CHECK(step(stale) == Mode::Hold);
+  SupervisorInput stop = healthy(0);
+  stop.stop_requested = true;
+  for (int i = 0; i < 500; ++i) step(stop);  // mocap healthy again for 500 ms, but stopping
+  CHECK(sup.mode() == Mode::Hold);
+}
+
 TEST(Supervisor, LostContactHoldsThenReapproaches) {
   reach_push();
   SupervisorInput off = healthy(0);
