@@ -86,8 +86,9 @@ TEST(Supervisor, AStopDuringAMocapHoldKeepsHoldingWhenTheMocapComesBack) {
   CHECK(step(stale) == Mode::Hold);
   SupervisorInput stop = healthy(0);
   stop.stop_requested = true;
-  for (int i = 0; i < 500; ++i) step(stop);  // mocap healthy again for 500 ms, but stopping
-  CHECK(sup.mode() == Mode::Hold);
+  // Mocap healthy again for 500 ms, but stopping: not one tick back in Push.
+  for (int i = 0; i < 500; ++i) CHECK(step(stop) == Mode::Hold);
+  CHECK_EQUAL(0u, sup.fault_count(Fault::Stop));
 }
 
 TEST(Supervisor, LostContactHoldsThenReapproaches) {
