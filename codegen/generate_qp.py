@@ -11,7 +11,8 @@ What is generated: the dimensions and tolerances as constexpr constants, the D s
 pattern as named constexpr arrays, the Problem struct the caller fills (members shaped by the
 declared structure: a diagonal weight is a vector, a zero block is absent, a sparse D keeps
 only its nonzeros), and the small structure-specialised kernels (straight-line code for D u,
-D'y and D'WD on the pattern, diagonal weight updates). The interior-point algorithm itself is
+D'y and D'WD on the pattern, diagonal weight updates, and the products with A_k and B_k on
+their declared patterns, A_pattern and B_pattern, with the masks that check them). The interior-point algorithm itself is
 the hand-written template in mpc/riccati_ipm.hpp; docs/solver.md describes both.
 
 Standard library only.
@@ -90,6 +91,14 @@ def check_spec(spec):
             for cols in pattern:
                 require(all(0 <= c < nu for c in cols), "D_pattern column out of range")
                 require(len(set(cols)) == len(cols), "D_pattern repeats a column")
+    for key, ncols in (("A_pattern", nx), ("B_pattern", nu)):
+        if key in spec:
+            pattern = spec[key]
+            require(isinstance(pattern, list) and len(pattern) == nx, key + ": one list per state row")
+            for cols in pattern:
+                require(isinstance(cols, list) and all(isinstance(c, int) and 0 <= c < ncols for c in cols),
+                        key + " column out of range")
+                require(len(set(cols)) == len(cols), key + " repeats a column")
     term = spec["terminal_rows"]
     if term["count"] > 0:
         require(len(term.get("bounds", [])) == term["count"], "terminal_rows.bounds per row")
@@ -132,6 +141,9 @@ class Stage:
             self.pattern = [list(range(self.nu)) for _ in range(self.nc)]
         else:
             self.pattern = [[] for _ in range(self.nc)]
+        # Declared sparsity of A_k and B_k (None: dense). Per state row, the nonzero columns.
+        self.A_rows = self._sorted_pattern(spec.get("A_pattern"))
+        self.B_rows = self._sorted_pattern(spec.get("B_pattern"))
         # Nonzeros of D in row-major order: (row, col) -> position in the packed array.
         self.nnz = [(r, c) for r in range(self.nc) for c in self.pattern[r]]
         self.nnz_index = {rc: i for i, rc in enumerate(self.nnz)}
@@ -144,6 +156,20 @@ class Stage:
         self.sidesN = []
         for j, b in enumerate(spec["terminal_rows"].get("bounds", []) if self.ncN > 0 else []):
             self.sidesN += self._sides_of(j, b)
+
+    @staticmethod
+    def _sorted_pattern(pattern):
+        return None if pattern is None else [sorted(cols) for cols in pattern]
+
+    def A_cols(self):
+        """Per column of A, its nonzero rows (sparse A only)."""
+        return [[r for r in range(self.nx) if c in self.A_rows[r]] for c in range(self.nx)]
+
+    def B_cols(self):
+        """Per column of B, its nonzero rows (dense B: every row)."""
+        if self.B_rows is None:
+            return [list(range(self.nx)) for _ in range(self.nu)]
+        return [[r for r in range(self.nx) if c in self.B_rows[r]] for c in range(self.nu)]
 
     @staticmethod
     def _sides_of(row, bounds):
@@ -519,6 +545,133 @@ def kernels_cost(st):
     return "\n".join(out)
 
 
+def sum_terms(terms):
+    return " + ".join(terms) if terms else "0.0"
+
+
+def kernels_dynamics(st):
+    """Products with A_k and B_k: straight-line code on the declared patterns, or dense."""
+    out = []
+    A = "A(p, k)"
+    sparse_a = st.A_rows is not None
+    sparse_b = st.B_rows is not None
+    out.append("  static constexpr bool kSparseA = %s;  ///< A_k has a declared pattern"
+               % ("true" if sparse_a else "false"))
+    out.append("  static constexpr bool kSparseB = %s;  ///< B_k has a declared pattern"
+               % ("true" if sparse_b else "false"))
+    # Masks in column-major order (Eigen's storage), one column per line: all bits but the
+    # sign where the pattern declares a zero, none inside it. setup() ANDs them with the
+    # data's bits: anything left is a nonzero outside the pattern, which is BadInput.
+    outside = "0x7FFFFFFFFFFFFFFFu"
+    a_mask = [[outside if (sparse_a and c not in st.A_rows[r]) else "0u" for r in range(st.nx)]
+              for c in range(st.nx)]
+    b_mask = [[outside if (sparse_b and c not in st.B_rows[r]) else "0u" for r in range(st.nx)]
+              for c in range(st.nu)]
+    out.append("  static constexpr std::uint64_t kAOutside[nx * nx] = {\n%s\n  };"
+               % "\n".join(cpp_list(col, st.nx, "      ") for col in a_mask))
+    out.append("  static constexpr std::uint64_t kBOutside[nx * nu] = {\n%s\n  };"
+               % "\n".join(cpp_list(col, st.nx, "      ") for col in b_mask))
+    # B by columns (compressed): the rows of column i are kBRow[kBColStart[i] .. kBColStart[i+1]).
+    b_cols = st.B_cols()
+    starts = [0]
+    rows = []
+    for cols in b_cols:
+        rows += cols
+        starts.append(len(rows))
+    out.append("  static constexpr int kBNonzeros = %d;" % len(rows))
+    out.append("  static constexpr std::int16_t kBColStart[nu + 1] = {\n%s\n  };"
+               % cpp_list(starts, 16, "      "))
+    out.append("  static constexpr std::int16_t kBRow[%d] = {\n%s\n  };"
+               % (max(len(rows), 1), cpp_list(rows or [0], 16, "      ")))
+
+    # y += A x
+    out.append("  static void A_times_add(const Problem& p, int k, const VecX& x, VecX& y) {")
+    if sparse_a:
+        out.append("    const MatXX& a = %s;" % A)
+        for r in range(st.nx):
+            terms = ["a(%d, %d) * x(%d)" % (r, c, c) for c in st.A_rows[r]]
+            if terms:
+                out.append("    y(%d) += %s;" % (r, sum_terms(terms)))
+    else:
+        out.append("    y.noalias() += %s.lazyProduct(x);" % A)
+    out.append("  }")
+    # y += A' v
+    out.append("  static void At_times_add(const Problem& p, int k, const VecX& v, VecX& y) {")
+    if sparse_a:
+        out.append("    const MatXX& a = %s;" % A)
+        for c, rws in enumerate(st.A_cols()):
+            terms = ["a(%d, %d) * v(%d)" % (r, c, r) for r in rws]
+            if terms:
+                out.append("    y(%d) += %s;" % (c, sum_terms(terms)))
+    else:
+        out.append("    y.noalias() += %s.transpose().lazyProduct(v);" % A)
+    out.append("  }")
+    # out = P A (columns of P scaled and summed: vectorised)
+    out.append("  /// out = P A.")
+    out.append("  template <class MP, class MO>")
+    out.append("  static void P_times_A(const Problem& p, int k, const MP& P, MO& out) {")
+    if sparse_a:
+        out.append("    const MatXX& a = %s;" % A)
+        for c, rws in enumerate(st.A_cols()):
+            if rws:
+                out.append("    out.col(%d) = %s;" % (c, " + ".join("P.col(%d) * a(%d, %d)" % (r, r, c) for r in rws)))
+            else:
+                out.append("    out.col(%d).setZero();" % c)
+    else:
+        out.append("    core::mul_nn(P, %s, out);" % A)
+    out.append("  }")
+    # C += A'M where A'M is known to be symmetric (M = P A): the lower triangle is what counts.
+    out.append("  /// Lower triangle of C + A'M, for M = P A with P symmetric (A'M symmetric). A sparse")
+    out.append("  /// A computes it as C + (A'M)' = C + M'A by scaled columns of M' (all of C changes).")
+    out.append("  template <class MM, class MC>")
+    out.append("  static void add_At_M_lower(const Problem& p, int k, const MM& M, MC& C) {")
+    if sparse_a:
+        out.append("    const MatXX& a = %s;" % A)
+        out.append("    const MatXX T = M.transpose();")
+        for c, rws in enumerate(st.A_cols()):
+            if rws:
+                out.append("    C.col(%d) += %s;" % (c, " + ".join("T.col(%d) * a(%d, %d)" % (r, r, c) for r in rws)))
+    else:
+        out.append("    core::mul_tn_add_lower(%s, M, C);" % A)
+    out.append("  }")
+    # out = A' M for an nx x m block M
+    out.append("  /// out = A'M (M: nx rows, any number of columns).")
+    out.append("  template <class MM, class MO>")
+    out.append("  static void At_times(const Problem& p, int k, const MM& M, MO& out) {")
+    if sparse_a:
+        out.append("    const MatXX& a = %s;" % A)
+        out.append("    for (int j = 0; j < MM::ColsAtCompileTime; ++j) {")
+        for c, rws in enumerate(st.A_cols()):
+            out.append("      out(%d, j) = %s;" % (c, sum_terms(["a(%d, %d) * M(%d, j)" % (r, c, r) for r in rws])))
+        out.append("    }")
+    else:
+        out.append("    core::mul_tn(%s, M, out);" % A)
+    out.append("  }")
+    # y += B u
+    out.append("  static void B_times_add(const Problem& p, int k, const VecU& u, VecX& y) {")
+    if sparse_b:
+        out.append("    const MatXU& b = B(p, k);")
+        for r in range(st.nx):
+            terms = ["b(%d, %d) * u(%d)" % (r, c, c) for c in st.B_rows[r]]
+            if terms:
+                out.append("    y(%d) += %s;" % (r, sum_terms(terms)))
+    else:
+        out.append("    y.noalias() += B(p, k).lazyProduct(u);")
+    out.append("  }")
+    # y += B' v
+    out.append("  static void Bt_times_add(const Problem& p, int k, const VecX& v, VecU& y) {")
+    if sparse_b:
+        out.append("    const MatXU& b = B(p, k);")
+        for c, rws in enumerate(b_cols):
+            terms = ["b(%d, %d) * v(%d)" % (r, c, r) for r in rws]
+            if terms:
+                out.append("    y(%d) += %s;" % (c, sum_terms(terms)))
+    else:
+        out.append("    y.noalias() += B(p, k).transpose().lazyProduct(v);")
+    out.append("  }")
+    return "\n".join(out)
+
+
 def accessors(st):
     out = []
     for name, typ in (("A", "MatXX"), ("B", "MatXU"), ("c", "VecX")):
@@ -619,6 +772,7 @@ def render(st, template_dir):
         "accessors": accessors(st),
         "finite_checks": finite_checks(st),
         "kernels_cost": kernels_cost(st),
+        "kernels_dynamics": kernels_dynamics(st),
         "kernel_rows": kernel_rows(st),
         "kernel_rows_transpose": kernel_rows_transpose(st),
         "kernel_rows_hessian_uu": kernel_rows_hessian_uu(st),

@@ -10,7 +10,7 @@ function(locopush_generate_qp out_var)
   cmake_parse_arguments(G "" "SPEC" "DEPENDS" ${ARGN})
   get_filename_component(spec ${G_SPEC} ABSOLUTE)
   file(READ ${spec} spec_json)
-  string(JSON namespace GET ${spec_json} namespace)
+  string(JSON namespace GET "${spec_json}" namespace)
   string(REGEX REPLACE ".*::" "" stem ${namespace})
   set(generator ${PROJECT_SOURCE_DIR}/codegen/generate_qp.py)
   set(templates ${PROJECT_SOURCE_DIR}/codegen/templates/qp.hpp.in

@@ -169,6 +169,12 @@ class RiccatiIpm {
   bool active(int k, int i) const { return k < N ? active_[k][i] : active_N_[i]; }
   void barrier_weights(int k, double* w) const;
 
+  // Column i of B_k on its declared rows (every row for a dense B).
+  static double b_col_dot(const MatXU& B, int i, const VecX& h);
+  static void b_col_axpy(const MatXU& B, int i, double t, VecX& y);
+  static void p_times_b_col(const MatXX& P, const MatXU& B, int i, VecX& out);
+  static bool dynamics_follow_pattern(const Problem& p);
+
   // ---- iterate (kept between solves for the warm start) ----
   VecX x_[N + 1];
   VecU u_[N];
@@ -325,6 +331,8 @@ QpResult RiccatiIpm<St>::solve(const Problem& p, const QpOptions& options) {
 
 template <class St>
 QpStatus RiccatiIpm<St>::setup(const Problem& p) {
+  // A nonzero where the spec declares A_k or B_k zero breaks the structure the products use.
+  if (!dynamics_follow_pattern(p)) return QpStatus::BadInput;
   // Contradictory bounds first: they make the problem infeasible whatever the structure.
   for (int k = 0; k <= N; ++k) {
     const int rows = k < N ? kExtRows : NCN;
@@ -422,8 +430,9 @@ void RiccatiIpm<St>::start_cold(const Problem& p) {
       }
       u_[k](i) = v;
     }
-    x_[k + 1].noalias() = St::A(p, k).lazyProduct(x_[k]);
-    x_[k + 1].noalias() += St::B(p, k).lazyProduct(u_[k]);
+    x_[k + 1].setZero();
+    St::A_times_add(p, k, x_[k], x_[k + 1]);
+    St::B_times_add(p, k, u_[k], x_[k + 1]);
     x_[k + 1] += St::c(p, k);
   }
   for (int k = 0; k <= N; ++k) lam_[k].setZero();
@@ -539,8 +548,8 @@ typename RiccatiIpm<St>::Measures RiccatiIpm<St>::evaluate(const Problem& p) {
     VecX fx = VecX::Zero();  // constraint part of the gradient
     VecU fu = VecU::Zero();
     if (k < N) {
-      fx.noalias() += St::A(p, k).transpose().lazyProduct(lam_[k + 1]);
-      fu.noalias() += St::B(p, k).transpose().lazyProduct(lam_[k + 1]);
+      St::At_times_add(p, k, lam_[k + 1], fx);
+      St::Bt_times_add(p, k, lam_[k + 1], fu);
       St::rows_transpose(p, k, y, fx, fu);
       for (int i = 0; i < NU; ++i) fu(i) += y[NC + i];
     } else {
@@ -564,8 +573,9 @@ typename RiccatiIpm<St>::Measures RiccatiIpm<St>::evaluate(const Problem& p) {
         m.ray_stationarity = max_of(m.ray_stationarity, std::fabs(fu(i)));
         m.primal_scale = max_of(m.primal_scale, std::fabs(u_[k](i)));
       }
-      rdyn_[k].noalias() = St::A(p, k).lazyProduct(x_[k]);
-      rdyn_[k].noalias() += St::B(p, k).lazyProduct(u_[k]);
+      rdyn_[k].setZero();
+      St::A_times_add(p, k, x_[k], rdyn_[k]);
+      St::B_times_add(p, k, u_[k], rdyn_[k]);
       rdyn_[k] += St::c(p, k) - x_[k + 1];
       m.primal = max_of(m.primal, rdyn_[k].template lpNorm<Eigen::Infinity>());
     }
@@ -628,22 +638,19 @@ template <class St>
 template <int M>
 bool RiccatiIpm<St>::factor_step(const Problem& p, int k, const MatXX& Pn, MatXX& Pk,
                                  bool need_p) {
-  const auto& A = St::A(p, k);
   double w[kExtStore];
   barrier_weights(k, w);
-  MatXX PA;
-  mul_nn(Pn, A, PA);
   Pd_[k].setZero();
   mul_add_n(Pn, rdyn_[k], Pd_[k]);
   if (need_p) {
+    MatXX PA;
+    St::P_times_A(p, k, Pn, PA);
     Pk.setZero();
     St::add_state_weight(p, k, Pk);
-    mul_tn_add_lower(A, PA, Pk);
+    St::add_At_M_lower(p, k, PA, Pk);
   }
   if constexpr (M > 0) {
     const auto& B = St::B(p, k);
-    Eigen::Matrix<double, NX, M> Bf;
-    for (int a = 0; a < M; ++a) Bf.col(a) = B.col(free_[k][a]);
     // Hessian of the stage in the free inputs (lower triangle is what the Cholesky reads).
     Eigen::Matrix<double, M, M> Ruu;
     {
@@ -657,10 +664,23 @@ bool RiccatiIpm<St>::factor_step(const Problem& p, int k, const MatXX& Pn, MatXX
       St::add_input_weight_free(p, k, free_[k], M, Ruu);
     }
     Eigen::Matrix<double, NX, M> PB;
-    mul_nn(Pn, Bf, PB);
-    mul_tn_add_lower(Bf, PB, Ruu);
+    if constexpr (St::kSparseB) {
+      for (int a = 0; a < M; ++a) {
+        VecX col;
+        p_times_b_col(Pn, B, free_[k][a], col);
+        PB.col(a) = col;
+      }
+      for (int a = 0; a < M; ++a) {
+        for (int b = 0; b <= a; ++b) Ruu(a, b) += b_col_dot(B, free_[k][a], PB.col(b));
+      }
+    } else {
+      Eigen::Matrix<double, NX, M> Bf;
+      for (int a = 0; a < M; ++a) Bf.col(a) = B.col(free_[k][a]);
+      mul_nn(Pn, Bf, PB);
+      mul_tn_add_lower(Bf, PB, Ruu);
+    }
     Eigen::Matrix<double, NX, M> Yt;  // becomes (L^{-1} Rux)'
-    mul_tn(A, PB, Yt);
+    St::At_times(p, k, PB, Yt);
     if constexpr (St::kHasCrossTerms) {
       MatXU Hxu = MatXU::Zero();
       St::cross_hessian(p, k, w, need_p ? &Pk : static_cast<MatXX*>(nullptr), Hxu);
@@ -696,6 +716,54 @@ bool RiccatiIpm<St>::factor_step(const Problem& p, int k, const MatXX& Pn, MatXX
   }
   if (need_p) mirror_lower(Pk);
   return true;
+}
+
+// ---- products with the declared patterns of A_k and B_k ----------------------------------------
+
+// Dot products and updates with a column of B stay dense: a vectorised pass over its nx
+// entries costs less than visiting its declared rows one by one.
+template <class St>
+double RiccatiIpm<St>::b_col_dot(const MatXU& B, int i, const VecX& h) {
+  return B.col(i).dot(h);
+}
+
+template <class St>
+void RiccatiIpm<St>::b_col_axpy(const MatXU& B, int i, double t, VecX& y) {
+  y += t * B.col(i);
+}
+
+// out = P B.col(i), as a sum of the columns of P that the declared rows of B.col(i) select.
+template <class St>
+void RiccatiIpm<St>::p_times_b_col(const MatXX& P, const MatXU& B, int i, VecX& out) {
+  out.setZero();
+  for (int n = St::kBColStart[i]; n < St::kBColStart[i + 1]; ++n) out += P.col(St::kBRow[n]) * B(St::kBRow[n], i);
+}
+
+// True when A_k and B_k have no nonzero outside their declared patterns (always for dense).
+// Works on the bits (all but the sign: -0.0 is a zero too) with the generated masks, which
+// are laid out like Eigen's column-major storage, so the loop vectorises.
+template <class St>
+bool RiccatiIpm<St>::dynamics_follow_pattern(const Problem& p) {
+  std::uint64_t outside = 0;
+  for (int k = 0; k < N; ++k) {
+    if constexpr (St::kSparseA) {
+      const double* a = St::A(p, k).data();
+      for (int i = 0; i < NX * NX; ++i) {
+        std::uint64_t bits;
+        std::memcpy(&bits, a + i, sizeof bits);
+        outside |= bits & St::kAOutside[i];
+      }
+    }
+    if constexpr (St::kSparseB) {
+      const double* b = St::B(p, k).data();
+      for (int i = 0; i < NX * NU; ++i) {
+        std::uint64_t bits;
+        std::memcpy(&bits, b + i, sizeof bits);
+        outside |= bits & St::kBOutside[i];
+      }
+    }
+  }
+  return outside == 0;
 }
 
 // ---- right-hand sides and back-substitution ------------------------------------------------
@@ -743,13 +811,13 @@ void RiccatiIpm<St>::back_substitute(const Problem& p) {
     VecU& v = v_[k];
     for (int a = 0; a < m; ++a) {
       const int i = free_[k][a];
-      double e = gu_[k](i) + B.col(i).dot(h);
+      double e = gu_[k](i) + b_col_dot(B, i, h);
       for (int b = 0; b < a; ++b) e -= L_[k](a, b) * v(b);
       v(a) = e / L_[k](a, a);
     }
     if (k > 0) {
       pn = gx_[k];
-      pn.noalias() += St::A(p, k).transpose().lazyProduct(h);
+      St::At_times_add(p, k, h, pn);
       for (int a = 0; a < m; ++a) pn -= v(a) * Yt_[k].col(a);
     }
   }
@@ -767,11 +835,11 @@ void RiccatiIpm<St>::back_substitute(const Problem& p) {
     }
     du_[k].setZero();
     dx_[k + 1] = rdyn_[k];
-    dx_[k + 1].noalias() += St::A(p, k).lazyProduct(dx_[k]);
+    St::A_times_add(p, k, dx_[k], dx_[k + 1]);
     for (int a = 0; a < m; ++a) {
       const int i = free_[k][a];
       du_[k](i) = t[a];
-      dx_[k + 1] += t[a] * B.col(i);
+      b_col_axpy(B, i, t[a], dx_[k + 1]);
     }
   }
 }
@@ -836,7 +904,7 @@ void RiccatiIpm<St>::take_step(const Problem& p, double alpha) {
     St::state_weight_times(p, k, dx_[k], d);
     if (k < N) {
       St::cross_weight_times(p, k, du_[k], d);
-      d.noalias() += St::A(p, k).transpose().lazyProduct(dlam);
+      St::At_times_add(p, k, dlam, d);
       if constexpr (St::kHasStateRows) {
         double w[kExtStore];
         barrier_weights(k, w);
@@ -893,8 +961,8 @@ bool RiccatiIpm<St>::infeasibility_certificate(const Problem& p, const Measures&
       }
       extended_rows(p, k, xbar, ubar, g0);
       VecX e0 = St::c(p, k);
-      e0.noalias() += St::B(p, k).lazyProduct(ubar);
-      if (k == 0) e0.noalias() += St::A(p, 0).lazyProduct(xbar);
+      St::B_times_add(p, k, ubar, e0);
+      if (k == 0) St::A_times_add(p, 0, xbar, e0);
       support -= lam_[k + 1].dot(e0);
     } else {
       St::rows_N(p, xbar, g0);

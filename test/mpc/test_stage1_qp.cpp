@@ -69,6 +69,24 @@ TEST(Stage1Qp, ReportsAMaximumForceBelowZeroAsPrimalInfeasible) {
   CHECK_TRUE(solve().status == QpStatus::PrimalInfeasible);
 }
 
+TEST(Stage1Qp, RejectsDynamicsWithANonzeroWhereTheSpecDeclaresAZero) {
+  // The products use only the nonzeros codegen/stage1.json declares for A_k: a coupling the
+  // box model cannot have must be refused, not silently dropped.
+  load(stage1_problem(4));
+  const s1::Problem good = *problem;
+  CHECK_TRUE(solve().status == QpStatus::Solved);
+  problem->A[2](3, 0) = 1e-3;  // yaw rate from yaw
+  QpResult r = solve();
+  CHECK_TRUE(r.status == QpStatus::BadInput);
+  LONGS_EQUAL(0, r.iterations);
+  *problem = good;
+  problem->A[7](6, 4) = -2.0;  // gravity state from a velocity
+  CHECK_TRUE(solve().status == QpStatus::BadInput);
+  *problem = good;
+  problem->A[7](6, 4) = -0.0;  // a negative zero is still a zero
+  CHECK_TRUE(solve().status == QpStatus::Solved);
+}
+
 TEST(Stage1Qp, NeverClaimsSolvedWhenTheIterationCapIsTooSmall) {
   for (int seed = 0; seed < 10; ++seed) {
     load(stage1_problem(seed));

@@ -89,6 +89,33 @@ TEST(Stage2Qp, RejectsABoundOnAFrictionRowSideTheSpecDoesNotDeclare) {
   CHECK_TRUE(solve().status == QpStatus::BadInput);
 }
 
+TEST(Stage2Qp, RejectsDynamicsWithANonzeroWhereTheSpecDeclaresAZero) {
+  // The products use only the nonzeros codegen/stage2.json declares for A_k and B_k: a
+  // coupling the SRBD model cannot have must be refused, not silently dropped.
+  load(t::random_stage2(5, t::Stage2Variant::FourStance));
+  const s2::Problem good = *problem;
+  CHECK_TRUE(solve().status == QpStatus::Solved);
+  std::vector<std::function<double&(s2::Problem&)>> outside = {
+      [](s2::Problem& p) -> double& { return p.A[2](5, 0); },   // height from roll
+      [](s2::Problem& p) -> double& { return p.A[0](6, 9); },   // body rate from velocity
+      [](s2::Problem& p) -> double& { return p.A[9](12, 3); },  // gravity state from position
+      [](s2::Problem& p) -> double& { return p.B[4](12, 2); },  // gravity state from a force
+      [](s2::Problem& p) -> double& { return p.B[7](3, 1); },   // x position from a y force
+  };
+  for (const auto& entry : outside) {
+    *problem = good;
+    entry(*problem) = 1e-3;
+    const QpResult r = solve();
+    CHECK_TRUE(r.status == QpStatus::BadInput);
+    LONGS_EQUAL(0, r.iterations);
+  }
+  // A negative zero is still a zero.
+  *problem = good;
+  problem->A[2](5, 0) = -0.0;
+  problem->B[4](12, 2) = -0.0;
+  CHECK_TRUE(solve().status == QpStatus::Solved);
+}
+
 TEST(Stage2Qp, NeverClaimsSolvedWhenTheIterationCapIsTooSmall) {
   for (int seed = 0; seed < 10; ++seed) {
     load(stage2_problem(seed));
