@@ -1,5 +1,6 @@
 # libFuzzer targets (clang, ASan + UBSan): the MAVLink parser, the CAN codecs, can_replay's
-# candump log parser, the path CSV parser, and the simulator's obstacle and config parsers. Built two ways:
+# candump log parser, the path CSV parser, the simulator's obstacle and config parsers, and the
+# robot program's config parser. Built two ways:
 #   * on its own, as run_fuzz.sh does:  CC=clang CXX=clang++ cmake -S test/fuzz -B build/fuzz
 #   * from the top-level CMakeLists.txt when LOCOPUSH_FUZZ is ON (with clang).
 # The code under test is compiled here from its sources, with coverage instrumentation.
@@ -60,6 +61,28 @@ foreach(target fuzz_path_csv fuzz_obstacles fuzz_config)
   target_compile_options(${target} PRIVATE ${fuzz_flags})
   target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
 endforeach()
+
+# The robot program's config parser. Its header reaches the firmware's configuration types,
+# which include the generated solvers' headers: generate them here, as mpc/ does.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+set(fuzz_generated ${CMAKE_CURRENT_BINARY_DIR}/generated)
+foreach(spec stage1 stage2 stage1_dt3ms stage2_dt3ms)
+  execute_process(
+    COMMAND ${Python3_EXECUTABLE} ${LOCOPUSH_ROOT}/codegen/generate_qp.py
+            --spec ${LOCOPUSH_ROOT}/codegen/${spec}.json --repo-root ${LOCOPUSH_ROOT}
+            --out-dir ${fuzz_generated}/mpc/generated
+    RESULT_VARIABLE gen_rc)
+  if(NOT gen_rc EQUAL 0)
+    message(FATAL_ERROR "generating the ${spec} solver for fuzz_robot_config failed")
+  endif()
+endforeach()
+add_executable(fuzz_robot_config fuzz_robot_config.cpp
+  ${LOCOPUSH_ROOT}/firmware/robot/robot_config.cpp
+  ${LOCOPUSH_ROOT}/firmware/control/path_csv.cpp)
+target_include_directories(fuzz_robot_config PRIVATE ${LOCOPUSH_ROOT} ${fuzz_generated})
+target_link_libraries(fuzz_robot_config PRIVATE Eigen3::Eigen)
+target_compile_options(fuzz_robot_config PRIVATE ${fuzz_flags})
+target_link_options(fuzz_robot_config PRIVATE -fsanitize=fuzzer,address,undefined)
 
 # The seed corpus generator: plain code, no instrumentation.
 add_executable(fuzz_seeds fuzz_seeds.cpp

@@ -167,6 +167,16 @@ void simulator_input_seeds() {
               "mocap_noise_m = 0.002\nseed = 42\nplot = true\nout = results\n",
               "imu-gyro-noise=0.01\nimu-accel-noise = 0.1\nbox-gap=0.2\ncorner-blend = 0.3\n"
               "success-tol = 0.05\noverrun-hold = false\nquiet = yes\n"});
+  // The robot program's config file (firmware/robot/a1.conf is the full example).
+  text_seeds("fuzz_robot_config",
+             {"can_fr = can0\ncan_fl = can1\ncan_rr = can2\ncan_rl = can3\ncan_imu = can4\n"
+              "mocap_device = /dev/ttyUSB0\nmocap_baud = 921600\nmocap_robot_id = 1\nmocap_box_id = 2\n"
+              "path_file = a1_path.csv\nbox_mass_kg = 5.0\nbox_depth_m = 0.4\nbox_width_m = 0.4\n"
+              "box_mu = 0.2\ncontroller = hmpc\n",
+              "# how it runs\r\npath_file = p.csv # the path\r\ncpu = 3\r\npriority = 80\r\n"
+              "realtime = best_effort\r\nduration_s = 10\r\nlate_threshold_us = 200\r\n"
+              "prefault_stack_kib = 256\r\nstop_hold_ms = 500\r\nalloc_guard = abort\r\n",
+              "path_file=x\ncontroller=fixed\n"});
 }
 
 }  // namespace

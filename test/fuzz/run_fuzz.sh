@@ -9,7 +9,7 @@ set -uo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build=${LOCOPUSH_FUZZ_BUILD:-$root/build/fuzz}
 seconds=${1:-30}
-targets=(fuzz_mavlink fuzz_can_codecs fuzz_candump fuzz_path_csv fuzz_obstacles fuzz_config)
+targets=(fuzz_mavlink fuzz_can_codecs fuzz_candump fuzz_path_csv fuzz_obstacles fuzz_config fuzz_robot_config)
 
 CC=clang CXX=clang++ cmake -S "$root/test/fuzz" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null \
   || { echo "run_fuzz: configure failed"; exit 2; }
