@@ -44,3 +44,14 @@ if(NOT CMAKE_CROSSCOMPILING)
             $<TARGET_FILE:wcet_report> ${CMAKE_CURRENT_BINARY_DIR}/consistency)
   set_tests_properties(wcet_report_consistency PROPERTIES LABELS tool TIMEOUT 300)
 endif()
+# In the cross build the same check runs the aarch64 tool under qemu (a shorter run: emulated,
+# the timings are only labelled, not meaningful; the structure and sums must still hold).
+if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
+  find_program(LOCOPUSH_HOST_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  string(JOIN ";" wcet_emulator ${CMAKE_CROSSCOMPILING_EMULATOR})
+  add_test(NAME wcet_report_consistency_emulated
+    COMMAND ${LOCOPUSH_HOST_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_wcet_report.py
+            --emulator "${wcet_emulator}" --cycles 6000
+            $<TARGET_FILE:wcet_report> ${CMAKE_CURRENT_BINARY_DIR}/consistency_emulated)
+  set_tests_properties(wcet_report_consistency_emulated PROPERTIES LABELS "unit;tool" TIMEOUT 900)
+endif()

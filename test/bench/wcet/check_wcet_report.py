@@ -1,7 +1,10 @@
 #!/usr/bin/env python3
 """Runs `wcet_report --quick --out DIR` and checks that the report's numbers are consistent.
 
-usage: check_wcet_report.py WCET_REPORT DIR
+usage: check_wcet_report.py [--emulator CMD] [--cycles N] WCET_REPORT DIR
+
+--emulator runs the tool through CMD (e.g. "qemu-aarch64;-L;/usr/aarch64-linux-gnu", CMake's
+list form, for the cross build); the report must then say its timings are emulated.
 """
 import json
 import os
@@ -34,11 +37,22 @@ def schedule_source():
 
 
 def main():
-    if len(sys.argv) != 3:
+    args = sys.argv[1:]
+    emulator, extra = [], []
+    while args and args[0].startswith("--"):
+        if args[0] == "--emulator" and len(args) > 1:
+            emulator = [a for a in args[1].replace(";", " ").split() if a]
+            args = args[2:]
+        elif args[0] == "--cycles" and len(args) > 1:
+            extra = ["--cycles", args[1]]
+            args = args[2:]
+        else:
+            break
+    if len(args) != 2:
         print(__doc__, file=sys.stderr)
         return 2
-    tool, out = sys.argv[1], sys.argv[2]
-    proc = subprocess.run([tool, "--quick", "--out", out], capture_output=True, text=True)
+    tool, out = args
+    proc = subprocess.run(emulator + [tool, "--quick", "--out", out] + extra, capture_output=True, text=True)
     if proc.returncode != 0:
         print(proc.stdout, proc.stderr)
         print("wcet_report failed with", proc.returncode)
@@ -50,6 +64,8 @@ def main():
 
     for key in ("platform", "method", "tasks", "frames", "static_memory_bytes"):
         check(key in r, "top-level key %s missing" % key)
+    if emulator:
+        check(r.get("timings_emulated") is True, "run under an emulator, timings not labelled emulated")
     src = schedule_source()
     for name in SCHEDULED:
         check('"%s"' % name in src, "test's task list out of date: %s not in schedule.hpp" % name)
