@@ -33,6 +33,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -220,6 +221,9 @@ using Stage2Problem = control::Stage2Qp::Problem;
 struct RunRecord {
   TaskSamples task[kTaskCount];
   std::vector<double> frame_total_us;  ///< sum of the tasks of each tick
+  /// Largest such sum per minor frame, by the tick's own frame index (the firmware's tick count
+  /// restarts with each episode, so a position in frame_total_us says nothing about the frame).
+  std::array<double, loop::kHyperperiodTicks> frame_max_us{};
   std::uint64_t mode_ticks[loop::kModeCount] = {};
   std::map<unsigned, std::uint64_t> contact_patterns;  ///< stance bitmask -> ticks (walking)
   std::uint64_t stage1_solves = 0, stage2_solves = 0, stage1_at_cap = 0, stage2_at_cap = 0;
@@ -271,6 +275,8 @@ void run_episode(const Episode& e, long ticks, RunRecord& r) {
       frame += us;
     }
     r.frame_total_us.push_back(frame);
+    double& fmax = r.frame_max_us[k % loop::kHyperperiodTicks];
+    fmax = std::max(fmax, frame);
     if (solved1) {
       ++r.stage1_solves;
       if (fw.contact_plan().qp.status == mpc::QpStatus::IterationCap) ++r.stage1_at_cap;
@@ -1002,9 +1008,7 @@ int main(int argc, char** argv) {
       fr.tasks += std::string(fr.tasks.empty() ? "" : " + ") + t.spec->name;
     }
     fr.margin = fr.frame_us - fr.sum_max_us;
-    for (std::size_t k = static_cast<std::size_t>(f); k < rec->frame_total_us.size(); k += loop::kHyperperiodTicks) {
-      fr.measured_max_us = std::max(fr.measured_max_us, rec->frame_total_us[k]);
-    }
+    fr.measured_max_us = rec->frame_max_us[static_cast<std::size_t>(f)];
     frames.push_back(fr);
   }
   bool all_fit = true;
