@@ -622,7 +622,7 @@ def kernels_dynamics(st):
     out.append("  }")
     # C += A'M where A'M is known to be symmetric (M = P A): the lower triangle is what counts.
     out.append("  /// Lower triangle of C + A'M, for M = P A with P symmetric (A'M symmetric). A sparse")
-    out.append("  /// A computes it as C + (A'M)' = C + M'A by scaled columns of M' (all of C changes).")
+    out.append("  /// A computes it as C + (A'M)' = C + M'A by scaled columns of M', lower parts only.")
     out.append("  template <class MM, class MC>")
     out.append("  static void add_At_M_lower(const Problem& p, int k, const MM& M, MC& C) {")
     if sparse_a:
@@ -630,7 +630,9 @@ def kernels_dynamics(st):
         out.append("    const MatXX T = M.transpose();")
         for c, rws in enumerate(st.A_cols()):
             if rws:
-                out.append("    C.col(%d) += %s;" % (c, " + ".join("T.col(%d) * a(%d, %d)" % (r, r, c) for r in rws)))
+                out.append("    C.col(%d).template tail<%d>() += %s;" % (
+                    c, st.nx - c, " + ".join("T.col(%d).template tail<%d>() * a(%d, %d)" % (r, st.nx - c, r, c)
+                                             for r in rws)))
     else:
         out.append("    core::mul_tn_add_lower(%s, M, C);" % A)
     out.append("  }")

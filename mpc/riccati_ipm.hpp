@@ -172,7 +172,12 @@ class RiccatiIpm {
   // Column i of B_k on its declared rows (every row for a dense B).
   static double b_col_dot(const MatXU& B, int i, const VecX& h);
   static void b_col_axpy(const MatXU& B, int i, double t, VecX& y);
-  static void p_times_b_col(const MatXX& P, const MatXU& B, int i, VecX& out);
+  template <int M, std::size_t... As>
+  static void solve_yt(Eigen::Matrix<double, NX, M>& Yt, const Eigen::Matrix<double, M, M>& L,
+                       const double* inv_pivot, std::index_sequence<As...>);
+  template <int A, int M>
+  static void solve_yt_column(Eigen::Matrix<double, NX, M>& Yt, const Eigen::Matrix<double, M, M>& L,
+                              const double* inv_pivot);
   static bool dynamics_follow_pattern(const Problem& p);
 
   // ---- iterate (kept between solves for the warm start) ----
@@ -198,7 +203,7 @@ class RiccatiIpm {
 
   // ---- Riccati factors ----
   MatXU Yt_[N];  ///< (L^{-1} (S~' + B'PA))', first m_k columns
-  MatUU L_[N];  ///< Cholesky factor of R + B'PB, leading m_k x m_k block
+  MatUU L_[N];  ///< Cholesky factor of R + B'PB, leading m_k x m_k block, its diagonal inverted
   VecX Pd_[N];  ///< P_{k+1} rdyn_k
   VecU v_[N];   ///< L^{-1} (r + B'h), first m_k entries
   MatXX P_[2];  ///< cost-to-go Hessians, rolling over two steps
@@ -666,9 +671,11 @@ bool RiccatiIpm<St>::factor_step(const Problem& p, int k, const MatXX& Pn, MatXX
     Eigen::Matrix<double, NX, M> PB;
     if constexpr (St::kSparseB) {
       for (int a = 0; a < M; ++a) {
-        VecX col;
-        p_times_b_col(Pn, B, free_[k][a], col);
-        PB.col(a) = col;
+        const int i = free_[k][a];
+        PB.col(a).setZero();
+        for (int n = St::kBColStart[i]; n < St::kBColStart[i + 1]; ++n) {
+          PB.col(a) += Pn.col(St::kBRow[n]) * B(St::kBRow[n], i);
+        }
       }
       for (int a = 0; a < M; ++a) {
         for (int b = 0; b <= a; ++b) Ruu(a, b) += b_col_dot(B, free_[k][a], PB.col(b));
@@ -688,6 +695,9 @@ bool RiccatiIpm<St>::factor_step(const Problem& p, int k, const MatXX& Pn, MatXX
     }
     // Cholesky Ruu = L L' in place (lower triangle). A pivot must keep a fraction of its
     // diagonal entry: anything less means Ruu is (numerically) not positive definite.
+    // The reciprocals of the pivots are kept: every later solve multiplies by them (a
+    // division's latency sits on the recursion's critical path).
+    double inv_pivot[M];
     for (int a = 0; a < M; ++a) {
       double d = Ruu(a, a);
       const double pivot_floor = St::kPivotFloor * std::fabs(d);
@@ -696,6 +706,7 @@ bool RiccatiIpm<St>::factor_step(const Problem& p, int k, const MatXX& Pn, MatXX
       const double l = std::sqrt(d);
       Ruu(a, a) = l;
       const double inv = 1.0 / l;
+      inv_pivot[a] = inv;
       for (int r = a + 1; r < M; ++r) {
         double e = Ruu(r, a);
         for (int b = 0; b < a; ++b) e -= Ruu(r, b) * Ruu(a, b);
@@ -703,11 +714,9 @@ bool RiccatiIpm<St>::factor_step(const Problem& p, int k, const MatXX& Pn, MatXX
       }
     }
     // Yt = Rux' L^{-T}, column by column.
-    for (int a = 0; a < M; ++a) {
-      for (int b = 0; b < a; ++b) Yt.col(a) -= Ruu(a, b) * Yt.col(b);
-      Yt.col(a) *= 1.0 / Ruu(a, a);
-    }
+    solve_yt(Yt, Ruu, inv_pivot, std::make_index_sequence<M>{});
     if (need_p) sub_outer_lower(Yt, Pk);
+    for (int a = 0; a < M; ++a) Ruu(a, a) = inv_pivot[a];
     L_[k].template topLeftCorner<M, M>() = Ruu;
     Yt_[k].template leftCols<M>() = Yt;
   } else if constexpr (St::kHasCrossTerms) {
@@ -723,20 +732,37 @@ bool RiccatiIpm<St>::factor_step(const Problem& p, int k, const MatXX& Pn, MatXX
 // Dot products and updates with a column of B stay dense: a vectorised pass over its nx
 // entries costs less than visiting its declared rows one by one.
 template <class St>
-double RiccatiIpm<St>::b_col_dot(const MatXU& B, int i, const VecX& h) {
+EIGEN_ALWAYS_INLINE double RiccatiIpm<St>::b_col_dot(const MatXU& B, int i, const VecX& h) {
   return B.col(i).dot(h);
 }
 
 template <class St>
-void RiccatiIpm<St>::b_col_axpy(const MatXU& B, int i, double t, VecX& y) {
+EIGEN_ALWAYS_INLINE void RiccatiIpm<St>::b_col_axpy(const MatXU& B, int i, double t, VecX& y) {
   y += t * B.col(i);
 }
 
-// out = P B.col(i), as a sum of the columns of P that the declared rows of B.col(i) select.
+// Yt <- Yt L^{-T} for the lower-triangular L whose pivots' reciprocals are inv_pivot: column A
+// is (Yt.col(A) - Yt(:, 0..A-1) L(A, 0..A-1)') / L(A, A). The columns are unrolled at compile
+// time (a fold over A, not a recursion), so each one is a single fixed-size lazy product.
 template <class St>
-void RiccatiIpm<St>::p_times_b_col(const MatXX& P, const MatXU& B, int i, VecX& out) {
-  out.setZero();
-  for (int n = St::kBColStart[i]; n < St::kBColStart[i + 1]; ++n) out += P.col(St::kBRow[n]) * B(St::kBRow[n], i);
+template <int M, std::size_t... As>
+EIGEN_ALWAYS_INLINE void RiccatiIpm<St>::solve_yt(Eigen::Matrix<double, NX, M>& Yt,
+                                                  const Eigen::Matrix<double, M, M>& L,
+                                                  const double* inv_pivot, std::index_sequence<As...>) {
+  (solve_yt_column<static_cast<int>(As), M>(Yt, L, inv_pivot), ...);
+}
+
+template <class St>
+template <int A, int M>
+EIGEN_ALWAYS_INLINE void RiccatiIpm<St>::solve_yt_column(Eigen::Matrix<double, NX, M>& Yt,
+                                                         const Eigen::Matrix<double, M, M>& L,
+                                                         const double* inv_pivot) {
+  if constexpr (A == 0) {
+    Yt.col(0) *= inv_pivot[0];
+  } else {
+    const VecX y = Yt.col(A) - Yt.template leftCols<A>().lazyProduct(L.row(A).template head<A>().transpose());
+    Yt.col(A) = y * inv_pivot[A];
+  }
 }
 
 // True when A_k and B_k have no nonzero outside their declared patterns (always for dense).
@@ -813,7 +839,7 @@ void RiccatiIpm<St>::back_substitute(const Problem& p) {
       const int i = free_[k][a];
       double e = gu_[k](i) + b_col_dot(B, i, h);
       for (int b = 0; b < a; ++b) e -= L_[k](a, b) * v(b);
-      v(a) = e / L_[k](a, a);
+      v(a) = e * L_[k](a, a);  // the diagonal holds 1 / L(a, a)
     }
     if (k > 0) {
       pn = gx_[k];
@@ -831,7 +857,7 @@ void RiccatiIpm<St>::back_substitute(const Problem& p) {
     for (int a = m - 1; a >= 0; --a) {
       double e = -t[a];
       for (int b = a + 1; b < m; ++b) e -= L_[k](b, a) * t[b];
-      t[a] = e / L_[k](a, a);
+      t[a] = e * L_[k](a, a);
     }
     du_[k].setZero();
     dx_[k + 1] = rdyn_[k];

@@ -8,27 +8,22 @@
 
 #include <Eigen/Core>
 
+#include <utility>
+
 namespace locopush::mpc::core {
 
-/// C = A B, as a sum of scaled columns of A (axpy form: contiguous, vectorised).
+/// C = A B. Eigen's coefficient-based (lazy) product on fixed sizes: each packet of rows of C
+/// is summed over the inner dimension in registers, one pass, no temporaries.
 template <class MA, class MB, class MC>
 inline void mul_nn(const MA& A, const MB& B, MC& C) {
-  constexpr int kRows = MA::RowsAtCompileTime;
-  constexpr int kInner = MA::ColsAtCompileTime;
-  constexpr int kCols = MB::ColsAtCompileTime;
-  static_assert(kInner == MB::RowsAtCompileTime, "inner dimensions differ");
-  for (int j = 0; j < kCols; ++j) {
-    Eigen::Matrix<double, kRows, 1> c = A.col(0) * B(0, j);
-    for (int k = 1; k < kInner; ++k) c += A.col(k) * B(k, j);
-    C.col(j) = c;
-  }
+  static_assert(int(MA::ColsAtCompileTime) == int(MB::RowsAtCompileTime), "inner dimensions differ");
+  C.noalias() = A.lazyProduct(B);
 }
 
-/// y += A x (axpy form).
+/// y += A x.
 template <class MA, class VX, class VY>
 inline void mul_add_n(const MA& A, const VX& x, VY& y) {
-  constexpr int kInner = MA::ColsAtCompileTime;
-  for (int k = 0; k < kInner; ++k) y += A.col(k) * x(k);
+  y.noalias() += A.lazyProduct(x);
 }
 
 /// C(i, j) += A.col(i) . B.col(j) for i >= j only: the lower triangle of C + A'B, for a
@@ -51,16 +46,21 @@ inline void mul_tn(const MA& A, const MB& B, MC& C) {
   }
 }
 
-/// C -= Y Y' on the lower triangle (rank-M update by columns of Y).
+/// C -= Y Y' on the lower triangle. Column J is a fixed-size lazy product of the last
+/// R - J rows of Y with row J of Y (the rank-M sum stays in registers, one pass); the columns
+/// are unrolled at compile time by a fold over J, not by recursion.
+template <class MY, class MC, std::size_t... Js>
+inline void sub_outer_lower_columns(const MY& Y, MC& C, std::index_sequence<Js...>) {
+  constexpr int kRows = MY::RowsAtCompileTime;
+  ((C.col(static_cast<int>(Js)).template tail<kRows - static_cast<int>(Js)>().noalias() -=
+    Y.template bottomRows<kRows - static_cast<int>(Js)>().lazyProduct(
+        Y.row(static_cast<int>(Js)).transpose())),
+   ...);
+}
+
 template <class MY, class MC>
 inline void sub_outer_lower(const MY& Y, MC& C) {
-  constexpr int kRows = MY::RowsAtCompileTime;
-  constexpr int kRank = MY::ColsAtCompileTime;
-  for (int j = 0; j < kRows; ++j) {
-    Eigen::Matrix<double, kRows, 1> c = C.col(j);
-    for (int a = 0; a < kRank; ++a) c -= Y.col(a) * Y(j, a);
-    C.col(j).tail(kRows - j) = c.tail(kRows - j);
-  }
+  sub_outer_lower_columns(Y, C, std::make_index_sequence<MY::RowsAtCompileTime>{});
 }
 
 /// Copies the lower triangle of a square matrix onto its upper triangle.
