@@ -1,9 +1,11 @@
 // Small fixed-size matrix kernels for the Riccati recursion.
 //
-// Eigen's general product paths are tuned for large matrices; at the sizes of a horizon step
-// (7..13 states, up to 12 inputs) plain column loops that the compiler unrolls and vectorises
-// are about twice as fast, and they let the recursion compute only the lower triangle of its
-// symmetric products. Every loop bound is a compile-time size. Column-major operands.
+// Eigen's general product paths (operator*) are tuned for large matrices; at the sizes of a
+// horizon step (7..13 states, up to 12 inputs) they cost about twice as much as its
+// coefficient-based lazy products on fixed sizes, which sum each packet of the result in
+// registers in one pass. A loop of separate column updates is no better: each update is a
+// pass through memory. The kernels below are lazy products, and the symmetric ones form the
+// lower triangle only. Every size is a compile-time one. Column-major operands.
 #pragma once
 
 #include <Eigen/Core>
