@@ -194,23 +194,27 @@ TEST(ClosedLoop, TenThousandTicksOfTheWholeStackAllocateNothing) {
 }
 
 TEST(ClosedLoop, IsolatedStageTwoFailuresOnTheWayToTheBoxDoNotAddUpToAHold) {
-  // One failed stage-2 solve every 90 ms while walking to a box 0.5 m away: each is followed by
+  // One failed stage-2 solve every 90 ms while walking to a box 1 m away: each is followed by
   // good solves, so none of them is the fourth failure in a row that SPEC's "at most 3" means.
-  start(straight_config(0.5, 0.0));
+  // Only stage 2 runs while approaching, so only its successes can end a run of failures there.
+  start(straight_config(1.0, 0.0));
   advance(*loop, 2100000);
   CHECK(loop->firmware().mode() == Mode::Approach);
-  const std::uint32_t failures_before = loop->firmware().counters().stage2_failures;
-  bool pushed = false;
-  while (loop->now_us() < 7 * kSecond && !pushed) {
+  std::uint32_t failed_while_approaching = 0;
+  while (loop->now_us() < 12 * kSecond && loop->firmware().mode() == Mode::Approach) {
+    const std::uint32_t before = loop->firmware().counters().stage2_failures;
     loop->firmware().force_solver_iteration_cap(true);
     advance(*loop, loop->now_us() + 3000);  // one stage-2 solve at its cap
     loop->firmware().force_solver_iteration_cap(false);
+    if (loop->firmware().mode() == Mode::Approach) {
+      failed_while_approaching += loop->firmware().counters().stage2_failures - before;
+    }
     advance(*loop, loop->now_us() + 87000);
     CHECK(loop->firmware().mode() != Mode::Hold);
-    pushed = loop->firmware().mode() == Mode::Push;
   }
-  CHECK_TRUE(pushed);
-  CHECK_TRUE(loop->firmware().counters().stage2_failures - failures_before >= 4);
+  STRCMP_EQUAL("push", loop::to_string(loop->firmware().mode()));
+  // More isolated failures than the limit allows in a row, all of them on the walk.
+  CHECK_TRUE(failed_while_approaching > static_cast<std::uint32_t>(loop::SupervisorParams{}.max_plan_fallbacks));
   CHECK_EQUAL(0u, loop->firmware().supervisor().fault_count(Fault::SolverFailed));
   CHECK_TRUE(loop->all_commands_valid());
 }
