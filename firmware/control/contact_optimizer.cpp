@@ -3,15 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "firmware/model/angles.hpp"
+
 namespace locopush::control {
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-
-double unwrap_near(double angle, double near) {
-  return near + (angle - near) - 2.0 * kPi * std::floor((angle - near + kPi) / (2.0 * kPi));
-}
 
 bool finite_state(const BoxPlanarState& s) {
   return std::isfinite(s.yaw_rad) && std::isfinite(s.x_m) && std::isfinite(s.y_m) &&
@@ -33,7 +29,7 @@ void box_reference_from_path(const Path& path, double s_ref_m, double dt_s, doub
     BoxPlanarState& r = ref.at[k];
     r.x_m = pt.x_m;
     r.y_m = pt.y_m;
-    r.yaw_rad = unwrap_near(pt.heading_rad, yaw_prev);
+    r.yaw_rad = model::unwrap_near(pt.heading_rad, yaw_prev);
     r.vx_mps = speed * std::cos(pt.heading_rad);
     r.vy_mps = speed * std::sin(pt.heading_rad);
     yaw_prev = r.yaw_rad;
@@ -88,7 +84,7 @@ void ContactOptimizer<Qp>::linearisation_point(const BoxPlanarState& x0, const R
     d_prev_[k] = (1.0 - sigma) * last_.d_m[k] + sigma * last_.d_m[k1];
   }
   // The plan's yaw lives near the box's: keep the branch of the measured yaw.
-  const double offset = unwrap_near(yaw_bar_[0], x0.yaw_rad) - yaw_bar_[0];
+  const double offset = model::unwrap_near(yaw_bar_[0], x0.yaw_rad) - yaw_bar_[0];
   for (double& y : yaw_bar_) y += offset;
 }
 

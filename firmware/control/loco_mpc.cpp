@@ -4,21 +4,17 @@
 
 #include <Eigen/Geometry>
 
+#include "firmware/model/angles.hpp"
+
 namespace locopush::control {
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 using Vec13 = Eigen::Matrix<double, 13, 1>;
 using Mat13 = Eigen::Matrix<double, 13, 13>;
 using Mat13x12 = Eigen::Matrix<double, 13, 12>;
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
-
-double unwrap_near(double angle, double near) {
-  return near + (angle - near) - 2.0 * kPi * std::floor((angle - near + kPi) / (2.0 * kPi));
-}
 
 Matrix3d rot_z(double yaw) {
   const double c = std::cos(yaw), s = std::sin(yaw);
@@ -111,7 +107,7 @@ void LocoMpc<Qp>::build(const Input& in, Output& out) {
   for (int k = 0; k <= N; ++k) {
     const BoxPlanarState& b = in.plan.box[k];
     const double d = in.plan.d_m[k < N ? k : N - 1];
-    const double yaw = unwrap_near(b.yaw_rad, yaw_prev);
+    const double yaw = model::unwrap_near(b.yaw_rad, yaw_prev);
     yaw_prev = yaw;
     BoxPlanarState b_unwrapped = b;
     b_unwrapped.yaw_rad = yaw;

@@ -3,14 +3,13 @@
 #include <algorithm>
 #include <cmath>
 
+#include "firmware/model/angles.hpp"
+
 namespace locopush::control {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kMinSegment_m = 1e-3;
-
-double wrap(double a) { return a - 2.0 * kPi * std::floor((a + kPi) / (2.0 * kPi)); }
 
 }  // namespace
 
@@ -89,14 +88,14 @@ PathPoint Path::at(double s_m) const {
     const double to_end = s_[seg + 1] - s_m;
     const double from_start = s_m - s_[seg];
     if (seg + 2 < count_ && to_end < blend) {
-      const double turn = wrap(segment_heading(seg + 1) - heading);
+      const double turn = model::wrap_pi(segment_heading(seg + 1) - heading);
       heading += 0.5 * turn * (1.0 - to_end / blend);
     } else if (seg > 0 && from_start < blend) {
-      const double turn = wrap(heading - segment_heading(seg - 1));
+      const double turn = model::wrap_pi(heading - segment_heading(seg - 1));
       heading -= 0.5 * turn * (1.0 - from_start / blend);
     }
   }
-  p.heading_rad = wrap(heading);
+  p.heading_rad = model::wrap_pi(heading);
   return p;
 }
 

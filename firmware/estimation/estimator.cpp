@@ -2,13 +2,14 @@
 
 #include <cmath>
 
+#include "firmware/model/angles.hpp"
+
 #include <Eigen/Geometry>
 
 namespace locopush::estimation {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kGravity_mps2 = 9.81;
 constexpr double kUsToS = 1e-6;
 
@@ -59,7 +60,7 @@ const char* to_string(SampleStatus s) {
 
 double wrap_angle(double a) {
   if (!std::isfinite(a)) return 0.0;
-  return a - 2.0 * kPi * std::floor((a + kPi) / (2.0 * kPi));
+  return model::wrap_pi(a);
 }
 
 double yaw_of(const double q[4]) {
