@@ -197,11 +197,30 @@ void LocoMpc<Qp>::build(const Input& in, Output& out) {
       Bc.block<3, 3>(9, 3 * i) = Matrix3d::Identity() / m;
     }
 
-    const Mat13 A2 = Ac * Ac;  // A^3 = 0
-    p.A[k] = Mat13::Identity() + Ac * dt + A2 * (0.5 * dt * dt);
-    const Mat13 gamma = Mat13::Identity() * dt + Ac * (0.5 * dt * dt) + A2 * (dt * dt * dt / 6.0);
-    p.B[k] = gamma * Bc;
-    p.c[k] = gamma * cc;
+    // Exact zero-order-hold discretisation, A = e^{Ac dt}, Gamma = int_0^dt e^{Ac s} ds, from
+    // Ac's structure: its only nonzero blocks are Rz^T (attitude from angular velocity), I
+    // (position from velocity) and the gravity column (11, 12), so Ac^2 has the single entry
+    // (5, 12) = 1 and Ac^3 = 0. Bc and cc are zero outside rows 6..11, where Ac^2 is zero, so
+    //   B = Gamma Bc: rows 0..2 = dt^2/2 Rz^T Bc(6..8), rows 3..5 = dt^2/2 Bc(9..11),
+    //                 rows 6..11 = dt Bc(6..11), row 12 = 0; and the same for c.
+    // (General 13x13 products here cost a sixth of stage 2's time.)
+    const double h2 = 0.5 * dt * dt;
+    Mat13& A = p.A[k];
+    A.setIdentity();
+    A.template block<3, 3>(0, 6) = Rz.transpose() * dt;
+    A.template block<3, 3>(3, 9) = Matrix3d::Identity() * dt;
+    A(11, 12) = dt;
+    A(5, 12) = h2;
+    auto& B = p.B[k];
+    B.template block<3, 12>(0, 0).noalias() = (h2 * Rz.transpose()).lazyProduct(Bc.template block<3, 12>(6, 0));
+    B.template block<3, 12>(3, 0) = h2 * Bc.template block<3, 12>(9, 0);
+    B.template block<6, 12>(6, 0) = dt * Bc.template block<6, 12>(6, 0);
+    B.template block<1, 12>(12, 0).setZero();
+    Vec13& c = p.c[k];
+    c.template segment<3>(0).noalias() = (h2 * Rz.transpose()).lazyProduct(cc.template segment<3>(6));
+    c.template segment<3>(3) = h2 * cc.template segment<3>(9);
+    c.template segment<6>(6) = dt * cc.template segment<6>(6);
+    c(12) = 0.0;
 
     p.Q[k] = q_diag;
     p.q[k] = -q_diag.cwiseProduct(ref);
