@@ -1,8 +1,17 @@
 // The log: a fixed ring of rows, one per tick, written on the control path (a copy, no I/O)
-// and drained outside it (the simulator writes CSV from it). A full ring drops the newest row
-// and counts it; the control path never waits for the drain.
+// and drained outside it (the simulator pops it on its own thread after each tick; the robot
+// program and the dry run pop it on a drain thread, firmware/robot/log_drain.hpp). A full ring
+// drops the newest row and counts it; the control path never waits for the drain.
+//
+// Single producer, single consumer: push() from one thread, pop() from one (possibly other)
+// thread. The producer owns head_, the consumer tail_; each publishes its index with a release
+// store and reads the other's with an acquire load, so a row is completely copied in before
+// the consumer can see it and completely copied out before the producer may overwrite it.
+// The indices run freely and wrap at 2^32; with a power-of-two capacity head - tail is the
+// fill level throughout.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 
 namespace locopush::loop {
@@ -32,31 +41,42 @@ class LogRing {
  public:
   static_assert(Capacity > 0 && (Capacity & (Capacity - 1)) == 0, "capacity must be a power of two");
 
-  /// Copies a row in; false (and counted) when the ring is full.
+  static_assert(std::atomic<std::uint32_t>::is_always_lock_free, "the ring needs lock-free indices");
+
+  static constexpr std::uint32_t capacity() { return static_cast<std::uint32_t>(Capacity); }
+
+  /// Producer: copies a row in; false (and counted) when the ring is full.
   bool push(const LogRow& row) {
-    if (head_ - tail_ >= static_cast<std::uint32_t>(Capacity)) {
-      ++dropped_;
+    const std::uint32_t head = head_.load(std::memory_order_relaxed);
+    if (head - tail_.load(std::memory_order_acquire) >= capacity()) {
+      dropped_.store(dropped_.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
       return false;
     }
-    rows_[head_ & (Capacity - 1)] = row;
-    ++head_;
+    rows_[head & (capacity() - 1)] = row;
+    head_.store(head + 1, std::memory_order_release);
     return true;
   }
-  /// Takes the oldest row out; false when empty.
+  /// Consumer: takes the oldest row out; false when empty.
   bool pop(LogRow& row) {
-    if (tail_ == head_) return false;
-    row = rows_[tail_ & (Capacity - 1)];
-    ++tail_;
+    const std::uint32_t tail = tail_.load(std::memory_order_relaxed);
+    if (tail == head_.load(std::memory_order_acquire)) return false;
+    row = rows_[tail & (capacity() - 1)];
+    tail_.store(tail + 1, std::memory_order_release);
     return true;
   }
-  std::uint32_t size() const { return head_ - tail_; }
-  std::uint32_t dropped() const { return dropped_; }
+  /// Rows waiting; exact on either thread's side when the other is idle, a snapshot otherwise.
+  std::uint32_t size() const {
+    const std::uint32_t tail = tail_.load(std::memory_order_acquire);
+    return head_.load(std::memory_order_acquire) - tail;
+  }
+  /// Rows refused because the ring was full (written by the producer only).
+  std::uint32_t dropped() const { return dropped_.load(std::memory_order_relaxed); }
 
  private:
   LogRow rows_[Capacity];
-  std::uint32_t head_ = 0;
-  std::uint32_t tail_ = 0;
-  std::uint32_t dropped_ = 0;
+  std::atomic<std::uint32_t> head_{0};  ///< next slot to fill; written by the producer
+  std::atomic<std::uint32_t> tail_{0};  ///< next slot to empty; written by the consumer
+  std::atomic<std::uint32_t> dropped_{0};
 };
 
 }  // namespace locopush::loop

@@ -1,12 +1,14 @@
 # The robot program: the firmware on the real backends under a real-time cyclic runner.
-#   locopush_robot_runtime  config parser, real-time preparation, runner, reports (also used
-#                           by the dry run in test/sim/dryrun)
+#   locopush_robot_runtime  config parser, real-time preparation, runner, reports, the log's
+#                           CSV formatter and drain thread (also used by the dry run in
+#                           test/sim/dryrun)
 #   locopush_alloc_guard    link-time wrap of the heap functions (see alloc_guard.hpp)
 #   locopush_robot          the executable
+find_package(Threads REQUIRED)
 add_library(locopush_robot_runtime STATIC
-  robot_config.cpp realtime.cpp cyclic_runner.cpp report.cpp text_file.cpp)
+  robot_config.cpp realtime.cpp cyclic_runner.cpp report.cpp text_file.cpp log_csv.cpp log_drain.cpp)
 target_include_directories(locopush_robot_runtime PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(locopush_robot_runtime PUBLIC locopush_firmware)
+target_link_libraries(locopush_robot_runtime PUBLIC locopush_firmware locopush_hal Threads::Threads)
 locopush_embedded_target(locopush_robot_runtime)
 
 add_library(locopush_alloc_guard STATIC alloc_guard.cpp)

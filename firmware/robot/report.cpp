@@ -76,4 +76,21 @@ void print_supervisor(std::FILE* out, const loop::Supervisor& s) {
   std::fprintf(out, "%s\n", any ? "" : " none");
 }
 
+void print_log_drain(std::FILE* out, const LogDrainStats& s, const char* csv, std::uint32_t ring_dropped,
+                     const char* can, std::uint32_t can_dropped) {
+  if (csv != nullptr && csv[0] != '\0') {
+    std::fprintf(out, "log: %" PRIu64 " rows to %s, dropped by the ring %u, lost to write errors %" PRIu64 "\n", s.rows,
+                 csv, ring_dropped, s.rows_lost);
+  }
+  if (can != nullptr && can[0] != '\0') {
+    std::fprintf(out, "log: %" PRIu64 " CAN frames to %s, dropped by the ring %u\n", s.can_records, can, can_dropped);
+  }
+  const double wall_s = static_cast<double>(s.wall_ns) * 1e-9;
+  std::fprintf(out,
+               "log: drain %s on %d CPUs, %" PRIu64 " passes (at most %u rows in one), %" PRIu64
+               " bytes, write errors %u, CPU %.3f s of %.3f s (%.2f %%)\n",
+               s.fifo ? "SCHED_FIFO" : "SCHED_OTHER", s.pinned_cpus, s.passes, s.max_pass_rows, s.bytes,
+               s.write_errors, static_cast<double>(s.thread_cpu_ns) * 1e-9, wall_s, 100.0 * s.cpu_share());
+}
+
 }  // namespace locopush::robot

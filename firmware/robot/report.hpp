@@ -8,6 +8,7 @@
 #include "firmware/loop/firmware.hpp"
 #include "firmware/robot/alloc_guard.hpp"
 #include "firmware/robot/cyclic_runner.hpp"
+#include "firmware/robot/log_drain.hpp"
 #include "firmware/robot/realtime.hpp"
 #include "hal/interfaces.hpp"
 
@@ -20,6 +21,10 @@ void print_alloc_counts(std::FILE* out, const AllocCounts& c);
 void print_task_stats(std::FILE* out, const loop::TaskStats* stats);  ///< kTaskCount entries
 void print_firmware_counters(std::FILE* out, const loop::FirmwareCounters& c);
 void print_supervisor(std::FILE* out, const loop::Supervisor& s);
+/// The drain's figures after stop(): rows and frames written, what the rings dropped, the
+/// thread's CPU share. `csv` / `can` name the files ("" or nullptr: that log was off).
+void print_log_drain(std::FILE* out, const LogDrainStats& s, const char* csv, std::uint32_t ring_dropped,
+                     const char* can, std::uint32_t can_dropped);
 
 template <class Fw>
 void print_firmware_report(std::FILE* out, const Fw& fw) {

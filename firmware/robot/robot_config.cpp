@@ -15,6 +15,7 @@ enum class Key : std::uint8_t {
   MocapDevice, MocapBaud, MocapRobotId, MocapBoxId,
   PathFile, BoxMass, BoxDepth, BoxWidth, BoxMu, Controller,
   Cpu, Priority, Realtime, Duration, LateThreshold, PrefaultStack, StopHold, AllocGuard,
+  LogCsv, CanLog, LogPeriod, LogPriority, LogCpu,
 };
 
 struct KeySpec {
@@ -49,6 +50,11 @@ constexpr KeySpec kKeys[] = {
     {Key::PrefaultStack, "prefault_stack_kib", Kind::Int, 0, 1024, false},
     {Key::StopHold, "stop_hold_ms", Kind::Int, 0, 10000, false},
     {Key::AllocGuard, "alloc_guard", Kind::Word, 0, 0, false},
+    {Key::LogCsv, "log_csv", Kind::FilePath, 0, 0, false},
+    {Key::CanLog, "can_log", Kind::FilePath, 0, 0, false},
+    {Key::LogPeriod, "log_period_ms", Kind::Int, 1, 1000, false},
+    {Key::LogPriority, "log_priority", Kind::Int, 0, 98, false},
+    {Key::LogCpu, "log_cpu", Kind::Int, -1, 1023, false},
 };
 constexpr int kKeyCount = static_cast<int>(sizeof(kKeys) / sizeof(kKeys[0]));
 
@@ -171,6 +177,11 @@ RobotConfigStatus apply(const KeySpec& spec, Text v, RobotConfig& c, const char*
     case Key::CanImu: fits = copy_text(v, c.can_imu); break;
     case Key::MocapDevice: fits = copy_text(v, c.mocap_device); break;
     case Key::PathFile: fits = copy_text(v, c.path_file); break;
+    case Key::LogCsv: fits = copy_text(v, c.log_csv); break;
+    case Key::CanLog: fits = copy_text(v, c.can_log); break;
+    case Key::LogPeriod: c.log_period_ms = static_cast<std::uint32_t>(n); break;
+    case Key::LogPriority: c.log_priority = static_cast<int>(n); break;
+    case Key::LogCpu: c.log_cpu = static_cast<int>(n); break;
     case Key::MocapBaud: {
       bool known = false;
       for (int b : kBauds) known = known || b == n;
@@ -322,6 +333,12 @@ RobotConfigResult parse_robot_config(const char* text, std::size_t length, Robot
     const char* name = box_last ? "mocap_box_id" : "mocap_robot_id";
     return error(RobotConfigStatus::BadChoice, box_last ? box_line : robot_line,
                  "robot and box need different mocap component ids", {name, name + std::strlen(name)});
+  }
+  // The drain must never compete with the loop: SCHED_FIFO only below the loop's priority.
+  if (out.log_priority > 0 && (out.priority == 0 || out.log_priority >= out.priority)) {
+    const char* name = "log_priority";
+    return error(RobotConfigStatus::OutOfRange, seen_line[static_cast<int>(Key::LogPriority)],
+                 "log_priority must be below priority (and 0 when priority is 0)", {name, name + std::strlen(name)});
   }
   return RobotConfigResult{};
 }

@@ -54,6 +54,13 @@ struct RobotConfig {
   std::uint32_t prefault_stack_kib = 256;
   std::uint32_t stop_hold_ms = 500;       ///< standing still after a stop before damping
   AllocGuardMode alloc_guard = AllocGuardMode::Count;
+
+  // logging (a drain thread beside the loop writes these files; "": off)
+  char log_csv[kPathLen] = "";      ///< the firmware's per-tick rows, the simulator's log.csv columns
+  char can_log[kPathLen] = "";      ///< every CAN frame sent and received, `candump -l` format
+  std::uint32_t log_period_ms = 10; ///< the drain wakes this often
+  int log_priority = 0;             ///< drain thread: 0 SCHED_OTHER; else SCHED_FIFO, below `priority`
+  int log_cpu = -1;                 ///< drain thread's CPU; -1: any CPU but `cpu`
 };
 
 enum class RobotConfigStatus : std::uint8_t {

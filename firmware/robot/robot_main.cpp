@@ -5,9 +5,13 @@
 // every device, prepares the process for real time and runs the 1 kHz loop until SIGINT,
 // SIGTERM or the configured duration, which end in Damping. --check stops after the checks.
 //
-// Exit codes: 0 ran (or checked) fine, 1 usage, 2 bad config or path, 3 a device missing or
-// failing, 4 real-time preparation refused (realtime = strict), 5 the stop did not reach
-// Damping in time.
+// With log_csv and/or can_log in the config, a drain thread (log_drain.hpp) writes the
+// firmware's per-tick rows and every CAN frame to those files while the loop runs.
+//
+// Exit codes: 0 ran (or checked) fine, 1 usage, 2 bad config or path (or a log file that
+// cannot be created), 3 a device missing or failing, 4 real-time preparation refused
+// (realtime = strict) or the log's drain thread refused, 5 the stop did not reach Damping in
+// time.
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -21,6 +25,7 @@
 #include "firmware/robot/alloc_guard.hpp"
 #include "firmware/robot/cyclic_runner.hpp"
 #include "firmware/robot/firmware_target.hpp"
+#include "firmware/robot/log_drain.hpp"
 #include "firmware/robot/realtime.hpp"
 #include "firmware/robot/report.hpp"
 #include "firmware/robot/robot_config.hpp"
@@ -44,6 +49,9 @@ constexpr int kExitStop = 5;
 
 constexpr std::size_t kConfigCapacity = 16 * 1024;
 constexpr std::size_t kPathCapacity = 64 * 1024;
+/// CAN frames the ring holds: 4 legs x 3 motors x (command + reply) + the IMU, about 25 a
+/// tick, so about 0.6 s of traffic, far beyond a 10 ms drain period.
+constexpr std::uint32_t kCanLogCapacity = 16384;
 constexpr const char* kLegNames[robot::RobotConfig::kLegs] = {"FR", "FL", "RR", "RL"};
 constexpr const char* kProgram = "locopush_robot";
 
@@ -56,6 +64,9 @@ control::Waypoint g_waypoints[control::Path::kMaxWaypoints];
 control::Path g_path;
 hal::PosixClock g_clock;
 hal::RawCanSocketOpener g_opener;
+hal::CanLogRecord g_can_records[kCanLogCapacity];
+hal::CanLog g_can_log(g_can_records, kCanLogCapacity);
+robot::LogDrain g_drain;
 
 void usage(std::FILE* out) {
   std::fprintf(out,
@@ -163,6 +174,13 @@ bool check_devices() {
   return ok;
 }
 
+// Creates (truncates) a log file; -1 with a message when it cannot.
+int open_log_file(const char* what, const char* name) {
+  const int fd = ::open(name, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) std::fprintf(stderr, "%s: %s '%s': cannot create: %s\n", kProgram, what, name, std::strerror(errno));
+  return fd;
+}
+
 hal::MotorBusConfig motor_bus_config(const robot::RobotConfig& c) {
   hal::MotorBusConfig m;
   for (int leg = 0; leg < robot::RobotConfig::kLegs; ++leg) m.interfaces[leg] = c.can_leg[leg];
@@ -188,8 +206,9 @@ int run(const char* config_file, bool check_only) {
   if (!load_config(config_file) || !load_path(config_file)) return kExitConfig;
 
   // Built once, in static storage, after the config is known.
-  static hal::SocketCanMotorBus bus(motor_bus_config(g_config), g_clock, g_opener);
-  static hal::SocketCanImu imu(imu_config(g_config), g_clock, g_opener);
+  hal::CanLog* const can_log = g_config.can_log[0] != '\0' ? &g_can_log : nullptr;
+  static hal::SocketCanMotorBus bus(motor_bus_config(g_config), g_clock, g_opener, can_log);
+  static hal::SocketCanImu imu(imu_config(g_config), g_clock, g_opener, can_log);
   static hal::SerialMocap mocap(mocap_config(g_config), g_clock);
   static loop::DefaultFirmware firmware(bus, imu, mocap, g_clock);
 
@@ -229,6 +248,37 @@ int run(const char* config_file, bool check_only) {
               kProgram, loop::to_string(g_config.controller), g_path.size(), g_path.length(), g_config.box_mass_kg,
               g_config.box_depth_m, g_config.box_width_m, g_config.box_mu, g_config.can_leg[0], g_config.can_leg[1],
               g_config.can_leg[2], g_config.can_leg[3], g_config.can_imu, g_config.mocap_device, g_config.mocap_baud);
+
+  // The log's files and drain thread, before the real-time setup pins this thread.
+  const bool log_rows = g_config.log_csv[0] != '\0';
+  const int csv_fd = log_rows ? open_log_file("log_csv", g_config.log_csv) : -1;
+  const int can_fd = can_log != nullptr ? open_log_file("can_log", g_config.can_log) : -1;
+  if ((log_rows && csv_fd < 0) || (can_log != nullptr && can_fd < 0)) return kExitConfig;
+  static const char* bus_names[robot::RobotConfig::kLegs + 1] = {g_config.can_leg[0], g_config.can_leg[1],
+                                                                   g_config.can_leg[2], g_config.can_leg[3],
+                                                                   g_config.can_imu};
+  if (log_rows || can_log != nullptr) {
+    robot::LogDrainConfig dc;
+    dc.csv_fd = csv_fd;
+    dc.can_fd = can_fd;
+    dc.can_log = can_log;
+    dc.can_bus_names = bus_names;
+    dc.can_buses = robot::RobotConfig::kLegs + 1;
+    dc.can_wall_offset_us = g_clock.wall_offset_us();
+    dc.period_ms = g_config.log_period_ms;
+    dc.priority = g_config.log_priority;
+    dc.cpu = g_config.log_cpu;
+    dc.avoid_cpu = g_config.cpu;
+    if (log_rows) g_drain.attach(firmware.log());
+    const robot::DrainStatus ds = g_drain.start(dc);
+    if (ds != robot::DrainStatus::Ok) {
+      std::fprintf(stderr, "%s: the log's drain thread: %s%s%s\n", kProgram, robot::to_string(ds),
+                   g_drain.start_errno() != 0 ? ": " : "",
+                   g_drain.start_errno() != 0 ? std::strerror(g_drain.start_errno()) : "");
+      return kExitRealtime;
+    }
+  }
+
   robot::RealtimeConfig rt;
   rt.mode = g_config.realtime;
   rt.cpu = g_config.cpu;
@@ -273,6 +323,9 @@ int run(const char* config_file, bool check_only) {
   bus.close();
   imu.close();
   mocap.close();
+  g_drain.stop();  // after the devices: the frames that disabled the motors are in the log too
+  if (csv_fd >= 0) ::close(csv_fd);
+  if (can_fd >= 0) ::close(can_fd);
 
   robot::print_loop_stats(stdout, stats, rs, lc.period_us);
   robot::print_firmware_report(stdout, firmware);
@@ -280,6 +333,10 @@ int run(const char* config_file, bool check_only) {
   robot::print_link_stats(stdout, "imu", imu.stats());
   robot::print_link_stats(stdout, "mocap", mocap.stats());
   robot::print_alloc_counts(stdout, heap);
+  if (log_rows || can_log != nullptr) {
+    robot::print_log_drain(stdout, g_drain.stats(), g_config.log_csv, firmware.log().dropped(), g_config.can_log,
+                           g_can_log.dropped());
+  }
   if (robot::stop_signal() != 0) std::printf("stopped by signal %d\n", robot::stop_signal());
   return rs == robot::RunStatus::Stopped ? kExitOk : kExitStop;
 }

@@ -1,1 +1,3 @@
 locopush_add_test(NAME test_supervisor SOURCES test_supervisor.cpp LIBS locopush_firmware)
+find_package(Threads REQUIRED)
+locopush_add_test(NAME test_log_ring SOURCES test_log_ring.cpp LIBS locopush_firmware Threads::Threads)

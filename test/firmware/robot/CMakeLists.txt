@@ -1,7 +1,9 @@
-# Tests of firmware/robot: the config parser, the runner and real-time preparation, the stop
-# sequence in closed loop, the allocation guard, and the robot program's refusals.
+# Tests of firmware/robot: the config parser, the runner and real-time preparation, the log's
+# drain thread, the stop sequence in closed loop, the allocation guard, and the robot
+# program's refusals.
 locopush_add_test(NAME test_robot_config SOURCES test_robot_config.cpp LIBS locopush_robot_runtime)
 locopush_add_test(NAME test_cyclic_runner SOURCES test_cyclic_runner.cpp LIBS locopush_robot_runtime)
+locopush_add_test(NAME test_log_drain SOURCES test_log_drain.cpp LIBS locopush_robot_runtime)
 locopush_add_test(NAME test_robot_stop SOURCES test_robot_stop.cpp
   LIBS locopush_robot_runtime locopush_closed_loop LABELS "closed_loop;unit")
 

@@ -1,4 +1,4 @@
-// locopush_dryrun [--config FILE] [--duration S] [--quiet]
+// locopush_dryrun [--config FILE] [--duration S] [--log-csv FILE] [--quiet]
 //
 // The robot program's real-time path on a desk: the same runner (run_cyclic on absolute
 // CLOCK_MONOTONIC deadlines), the same stop sequence (FirmwareTarget) and the same allocation
@@ -9,15 +9,25 @@
 // With --config, the robot config gives the path, the box (to the plant and the firmware
 // alike), the controller, cpu, priority and duration; the device keys are ignored. Without
 // it: a 0.3 m/s straight push of the default 5 kg box. Ctrl-C stops it as on the robot.
+//
+// The log: with --log-csv FILE (or the config's log_csv) the robot program's drain thread
+// writes the firmware's rows to FILE while the loop runs, in the simulator's log.csv columns
+// (the ground-truth ones empty, as on the robot). The simulated buses carry no CAN frames,
+// so can_log is ignored.
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <memory>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include "firmware/control/path_csv.hpp"
 #include "firmware/robot/alloc_guard.hpp"
 #include "firmware/robot/cyclic_runner.hpp"
 #include "firmware/robot/firmware_target.hpp"
+#include "firmware/robot/log_drain.hpp"
 #include "firmware/robot/realtime.hpp"
 #include "firmware/robot/report.hpp"
 #include "firmware/robot/robot_config.hpp"
@@ -33,10 +43,11 @@ constexpr const char* kProgram = "locopush_dryrun";
 
 void usage(std::FILE* out) {
   std::fprintf(out,
-               "usage: %s [--config FILE] [--duration S] [--quiet]\n"
-               "  --config FILE  a robot config (path, box, controller, cpu, priority, duration)\n"
-               "  --duration S   seconds of real time to run (default: the config's, else 10)\n"
-               "  --quiet        only the loop's timing lines\n",
+               "usage: %s [--config FILE] [--duration S] [--log-csv FILE] [--quiet]\n"
+               "  --config FILE   a robot config (path, box, controller, cpu, priority, duration, log)\n"
+               "  --duration S    seconds of real time to run (default: the config's, else 10)\n"
+               "  --log-csv FILE  write the firmware's per-tick log here (default: the config's log_csv)\n"
+               "  --quiet         only the loop's timing and log lines\n",
                kProgram);
 }
 
@@ -79,6 +90,7 @@ int main(int argc, char** argv) {
   const char* config_file = nullptr;
   double duration_s = -1.0;
   bool quiet = false;
+  const char* log_csv = nullptr;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--config") == 0 && i + 1 < argc) {
       config_file = argv[++i];
@@ -89,6 +101,8 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "%s: --duration wants seconds > 0\n", kProgram);
         return 1;
       }
+    } else if (std::strcmp(argv[i], "--log-csv") == 0 && i + 1 < argc) {
+      log_csv = argv[++i];
     } else if (std::strcmp(argv[i], "--quiet") == 0) {
       quiet = true;
     } else {
@@ -122,6 +136,30 @@ int main(int argc, char** argv) {
   }
   hal::PosixClock clock;
 
+  // The log's drain thread, as in the robot program: before the real-time setup.
+  if (log_csv == nullptr && rc.log_csv[0] != '\0') log_csv = rc.log_csv;
+  static robot::LogDrain drain;
+  int csv_fd = -1;
+  if (log_csv != nullptr) {
+    csv_fd = ::open(log_csv, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (csv_fd < 0) {
+      std::fprintf(stderr, "%s: log '%s': cannot create: %s\n", kProgram, log_csv, std::strerror(errno));
+      return 2;
+    }
+    robot::LogDrainConfig dc;
+    dc.csv_fd = csv_fd;
+    dc.period_ms = rc.log_period_ms;
+    dc.priority = rc.log_priority;
+    dc.cpu = rc.log_cpu;
+    dc.avoid_cpu = rc.cpu;
+    drain.attach(closed_loop->firmware().log());
+    const robot::DrainStatus ds = drain.start(dc);
+    if (ds != robot::DrainStatus::Ok) {
+      std::fprintf(stderr, "%s: the log's drain thread: %s\n", kProgram, robot::to_string(ds));
+      return 4;
+    }
+  }
+
   robot::RealtimeConfig rt;
   rt.mode = robot::RealtimeMode::BestEffort;
   rt.cpu = rc.cpu;
@@ -149,8 +187,13 @@ int main(int argc, char** argv) {
   robot::alloc_guard_arm(robot::AllocGuardMode::Count);
   const robot::RunStatus rs = robot::run_cyclic(target, clock, lc, stats);
   robot::alloc_guard_disarm();
+  drain.stop();
+  if (csv_fd >= 0) ::close(csv_fd);
 
   robot::print_loop_stats(stdout, stats, rs, lc.period_us);
+  if (csv_fd >= 0) {
+    robot::print_log_drain(stdout, drain.stats(), log_csv, closed_loop->firmware().log().dropped(), nullptr, 0);
+  }
   if (!quiet) {
     robot::print_firmware_report(stdout, closed_loop->firmware());
     robot::print_alloc_counts(stdout, robot::alloc_guard_counts());
