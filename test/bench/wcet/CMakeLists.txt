@@ -36,6 +36,8 @@ configure_file(plot_wcet.py ${CMAKE_BINARY_DIR}/bin/plot_wcet.py COPYONLY)
 
 locopush_add_test(NAME test_wcet_evt SOURCES test_evt.cpp LABELS unit)
 target_include_directories(test_wcet_evt PRIVATE ${PROJECT_SOURCE_DIR})
+locopush_add_test(NAME test_wcet_qemu_trace SOURCES test_qemu_trace.cpp LABELS unit)
+target_include_directories(test_wcet_qemu_trace PRIVATE ${PROJECT_SOURCE_DIR})
 
 # The report's numbers are consistent (host only: the quick run takes ~20 s).
 if(NOT CMAKE_CROSSCOMPILING)
@@ -45,7 +47,9 @@ if(NOT CMAKE_CROSSCOMPILING)
   set_tests_properties(wcet_report_consistency PROPERTIES LABELS tool TIMEOUT 300)
 endif()
 # In the cross build the same check runs the aarch64 tool under qemu (a shorter run: emulated,
-# the timings are only labelled, not meaningful; the structure and sums must still hold).
+# the timings are only labelled, not meaningful; the structure and sums must still hold). The
+# check hands the emulator to the tool (LOCOPUSH_WCET_QEMU) for its instruction counts, which it
+# takes from a second qemu's execution trace.
 if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
   find_program(LOCOPUSH_HOST_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
   string(JOIN ";" wcet_emulator ${CMAKE_CROSSCOMPILING_EMULATOR})

@@ -4,7 +4,9 @@
 usage: check_wcet_report.py [--emulator CMD] [--cycles N] WCET_REPORT DIR
 
 --emulator runs the tool through CMD (e.g. "qemu-aarch64;-L;/usr/aarch64-linux-gnu", CMake's
-list form, for the cross build); the report must then say its timings are emulated.
+list form, for the cross build); the report must then say its timings are emulated, and, since
+that emulator is there (the tool gets it in LOCOPUSH_WCET_QEMU for its qemu trace count), it must
+give every task's instruction count.
 """
 import json
 import os
@@ -52,7 +54,11 @@ def main():
         print(__doc__, file=sys.stderr)
         return 2
     tool, out = args
-    proc = subprocess.run(emulator + [tool, "--quick", "--out", out] + extra, capture_output=True, text=True)
+    env = dict(os.environ)
+    if emulator:
+        env["LOCOPUSH_WCET_QEMU"] = " ".join(emulator)
+    proc = subprocess.run(emulator + [tool, "--quick", "--out", out] + extra, capture_output=True, text=True,
+                          env=env)
     if proc.returncode != 0:
         print(proc.stdout, proc.stderr)
         print("wcet_report failed with", proc.returncode)
@@ -93,8 +99,21 @@ def main():
         if r["stack"]["call_graph_files"] > 0:  # GCC's -fcallgraph-info (not with clang)
             check(t["stack_bytes"] is not None and t["stack_bytes"] > 0, name + ": no stack figure")
         check(t["instructions"] is None or t["instructions"] > 0, name + ": instructions not positive")
+        if r.get("instructions_method") is not None:  # a counter ran: every task has its count
+            check(t["instructions"] is not None and t["instructions"] > 0,
+                  "%s: no instruction count, yet %s ran" % (name, r["instructions_method"]))
         e = t["evt"]
         check(e["blocks"] * e["block_size"] <= t["samples"], name + ": more block samples than runs")
+    # Instructions: under the emulator the qemu trace counter must have run (the emulator is
+    # there); the tasks' largest runs are distinct runs inside the counted window.
+    if emulator:
+        check(r.get("instructions_method") == "qemu-trace",
+              "emulated run without the qemu trace count: %s" % r.get("instructions_note"))
+    if r.get("instructions_window_total") is not None:
+        counted = sum(t["instructions"] or 0 for t in tasks.values())
+        check(counted <= r["instructions_window_total"],
+              "the tasks' largest runs (%d instructions) exceed the window's total %d" %
+              (counted, r["instructions_window_total"]))
     # Frames: the sums are the sums of the maxima of the tasks that run in them.
     hyper = max(t["period_ticks"] for t in tasks.values())
     check(len(r["frames"]) == hyper, "frames: %d, hyperperiod %d" % (len(r["frames"]), hyper))

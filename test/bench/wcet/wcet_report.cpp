@@ -1,6 +1,6 @@
 // wcet_report: the timing report of the firmware on the machine it runs on (host program).
 //
-//   wcet_report [--cycles N] --out DIR [--quick] [--no-callgrind] [--emulated]
+//   wcet_report [--cycles N] --out DIR [--quick] [--no-callgrind] [--emulated] [--qemu CMD]
 //
 // Runs the whole firmware in the simulated closed loop (test/sim/closed_loop.hpp) for N ticks,
 // split over episodes that each start from boot: stand-up, balance, a walk to the box, pushes
@@ -14,13 +14,16 @@
 // for a pWCET at 1e-9 per run, the solvers' bound (iteration cap x worst measured iteration +
 // fixed cost, re-solving closed-loop problems with the iteration cap set to 0..cap), the sum
 // per minor frame, stack use per task from GCC's call graphs (*.ci), the static memory of the
-// firmware libraries (`size`), and instructions per task at the worst path (callgrind, host
-// only: the program re-runs itself under valgrind as a short driver). Writes
+// firmware libraries (`size`), and instructions per task at the worst path: on the x86-64 host
+// the program re-runs itself under valgrind (callgrind) as a short driver; the aarch64 build,
+// when it runs under qemu-user, re-runs itself under a second qemu with the execution trace on
+// and counts the trace (test/bench/wcet/qemu_trace.hpp). Writes
 // DIR/wcet-report.{md,json}, DIR/wcet-histograms.json and a histogram PNG per task
 // (plot_wcet.py next to this program). See docs/wcet.md.
 #include "test/sim/closed_loop.hpp"
 
 #include "test/bench/wcet/evt.hpp"
+#include "test/bench/wcet/qemu_trace.hpp"
 
 #if __has_include(<valgrind/callgrind.h>)
 #include <valgrind/callgrind.h>
@@ -29,12 +32,14 @@
 #define LOCOPUSH_WCET_CALLGRIND 0
 #endif
 
+#include <fcntl.h>
 #include <sys/utsname.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -62,6 +67,15 @@
 #define LOCOPUSH_WCET_TARGET "unknown"
 #endif
 
+// The count driver's window markers: the qemu trace counter counts only between a TB of the
+// first and one of the second (by symbol). Distinct bodies, so that no identical-code folding
+// merges them; noinline and extern "C", so that each is a function of its own plain name.
+extern "C" {
+volatile int locopush_wcet_marker_state = 0;
+__attribute__((noinline)) void locopush_wcet_window_begin() { locopush_wcet_marker_state = 1; }
+__attribute__((noinline)) void locopush_wcet_window_end() { locopush_wcet_marker_state = 2; }
+}
+
 using namespace locopush;
 namespace fs = std::filesystem;
 using loop::kSchedule;
@@ -74,6 +88,9 @@ namespace {
 constexpr hal::TimeUs kSecond = 1000000;
 constexpr double kExceedance = 1e-9;  ///< per run, for the pWCET
 constexpr int kBurstPeriodTicks = 90; ///< solvers at their cap for one solve each every 90 ms
+// The qemu trace's count driver (worst_case_driver): a short setup, then a window at the cap.
+constexpr int kTraceWindowTicks = 9;  ///< 3 runs of each stage at the cap
+constexpr hal::TimeUs kTraceStandUpUs = 150000, kTraceBalanceUs = 50000, kTracePushUs = 30000;
 
 // ---- options ----------------------------------------------------------------------------------
 
@@ -83,12 +100,15 @@ struct Options {
   bool quick = false;
   bool callgrind = true;
   bool emulated = false;
-  bool driver = false;  ///< internal: the short callgrind driver
+  bool driver = false;        ///< internal: the short callgrind driver
+  bool count_driver = false;  ///< internal: the short driver under qemu's execution trace
+  std::string qemu;           ///< the emulator command for the count driver (see instructions)
 };
 
 void usage() {
   std::fprintf(stderr,
-               "usage: wcet_report [--cycles N] --out DIR [--quick] [--no-callgrind] [--emulated]\n");
+               "usage: wcet_report [--cycles N] --out DIR [--quick] [--no-callgrind] [--emulated] "
+               "[--qemu CMD]\n");
 }
 
 bool parse(int argc, char** argv, Options& o) {
@@ -107,11 +127,15 @@ bool parse(int argc, char** argv, Options& o) {
       o.emulated = true;
     } else if (a == "--callgrind-driver") {
       o.driver = true;
+    } else if (a == "--count-driver") {
+      o.count_driver = true;
+    } else if (a == "--qemu" && i + 1 < argc) {
+      o.qemu = argv[++i];
     } else {
       return false;
     }
   }
-  return o.driver || !o.out.empty();
+  return o.driver || o.count_driver || !o.out.empty();
 }
 
 // ---- episodes -----------------------------------------------------------------------------------
@@ -572,6 +596,9 @@ struct StackWalk {
   }
 };
 
+const char* const kRunSymbol =
+    "_ZN8locopush4loop8FirmwareINS_7control8Stage1QpENS2_8Stage2QpEE3runENS0_6TaskIdE";
+
 std::string mangled_task(const char* method) {
   // locopush::loop::Firmware<locopush::control::Stage1Qp, locopush::control::Stage2Qp>::method()
   const std::string fw = "_ZN8locopush4loop8FirmwareINS_7control8Stage1QpENS2_8Stage2QpEE";
@@ -628,7 +655,7 @@ StackReport stack_use(const std::string& build_dir, std::vector<TaskReport>& tas
   StackWalk w(g);
   w.indirect_bound = sr.indirect_bound;
   const std::string tick_name = mangled_task("tick");
-  const std::string run_name = "_ZN8locopush4loop8FirmwareINS_7control8Stage1QpENS2_8Stage2QpEE3runENS0_6TaskIdE";
+  const std::string run_name = kRunSymbol;
   sr.executive_bytes = (g.frame.count(tick_name) ? g.frame.at(tick_name) : 0) +
                        (g.frame.count(run_name) ? g.frame.at(run_name) : 0);
   for (TaskReport& t : tasks) {
@@ -731,6 +758,8 @@ struct CallgrindReport {
   bool ran = false;
   std::string note;
   int dumps = 0;
+  const char* method = nullptr;  ///< "callgrind" or "qemu-trace" when it ran
+  double window_total = -1.0;    ///< qemu trace: every instruction in the window (< 0: not known)
 };
 
 CallgrindReport instructions(const Options& o, std::vector<TaskReport>& tasks) {
@@ -785,6 +814,7 @@ CallgrindReport instructions(const Options& o, std::vector<TaskReport>& tasks) {
     if (any) ++c.dumps;
   }
   c.ran = c.dumps > 0;
+  if (c.ran) c.method = "callgrind";
   c.note = c.ran ? "callgrind Ir (x86-64 host build), largest per-run count over a window with both "
                    "solvers at their cap while pushing"
                  : "not counted: no task functions in the callgrind dumps";
@@ -792,39 +822,163 @@ CallgrindReport instructions(const Options& o, std::vector<TaskReport>& tasks) {
 #endif
 }
 
-/// The program under callgrind: push, then a window of ticks with both solvers at the cap,
-/// one dump per tick.
-int callgrind_driver() {
-  sim::ClosedLoopConfig c = episode_config(kEpisodes[0]);
+/// Instructions per task under qemu-user (the aarch64 build): this program runs itself again as
+/// the count driver under a second qemu with the execution trace on (`-d in_asm,exec,nochain`),
+/// the log going into a pipe that TraceCounter reads as it comes, so it never lands on a disk.
+/// The emulator command is `--qemu CMD`, else $LOCOPUSH_WCET_QEMU, else
+/// "qemu-aarch64 -L /usr/aarch64-linux-gnu". A guest's execve of a host program (the shell, the
+/// host's qemu) runs it natively, so this works from inside the emulated report.
+CallgrindReport trace_instructions(const Options& o, std::vector<TaskReport>& tasks) {
+  CallgrindReport c;
+#if !defined(__aarch64__)
+  c.note = "not counted: emulated run of a non-aarch64 build (the qemu trace counter drives qemu-aarch64)";
+  (void)o;
+  (void)tasks;
+  return c;
+#else
+  if (!o.callgrind) {
+    c.note = "not counted (--no-callgrind)";
+    return c;
+  }
+  std::string qemu = o.qemu;
+  if (qemu.empty()) {
+    const char* env = std::getenv("LOCOPUSH_WCET_QEMU");
+    qemu = env != nullptr ? env : "";
+  }
+  if (qemu.empty()) qemu = "qemu-aarch64 -L /usr/aarch64-linux-gnu";
+  if (std::system((qemu + " --version > /dev/null 2>&1").c_str()) != 0) {
+    c.note = "not counted: the emulator command '" + qemu + "' does not run here (set it with --qemu CMD or "
+             "LOCOPUSH_WCET_QEMU)";
+    return c;
+  }
+  const fs::path dir = fs::path(o.out) / "qemu-trace";
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  // The log on stdout (a pipe to this process); the driver writes to stderr only.
+  const std::string cmd = "exec " + qemu + " -d in_asm,exec,nochain -D /dev/stdout '" + self_exe() +
+                          "' --count-driver 2> '" + (dir / "driver.log").string() + "'";
+  std::vector<std::string> symbols;
+  for (const TaskReport& t : tasks) symbols.push_back(mangled_task(task_method(t.spec->id)));
+  wcet::TraceCounter counter(symbols, {mangled_task("tick"), kRunSymbol}, "locopush_wcet_window_begin",
+                             "locopush_wcet_window_end");
+  const auto t0 = std::chrono::steady_clock::now();
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) {
+    c.note = "not counted: could not start " + qemu;
+    return c;
+  }
+  const int fd = fileno(p);
+#ifdef F_SETPIPE_SZ
+  fcntl(fd, F_SETPIPE_SZ, 1 << 20);  // fewer, larger reads (qemu writes a line at a time)
+#endif
+  std::vector<char> buf(1 << 20);
+  for (;;) {
+    const ssize_t n = read(fd, buf.data(), buf.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    counter.feed(buf.data(), static_cast<std::size_t>(n));
+    // A short read: let the pipe fill rather than wake up for every line.
+    if (static_cast<std::size_t>(n) < buf.size() / 4) usleep(3000);
+  }
+  const int status = pclose(p);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  {
+    std::ofstream f(dir / "counts.txt");
+    f << "command: " << cmd << "\nexit status: " << status << "\nseconds: " << seconds << "\nlog lines: "
+      << counter.lines() << "\ntranslations: " << counter.translations() << "\nwindow opened: "
+      << counter.window_opened() << ", closed: " << counter.window_closed() << "\nwindow instructions: "
+      << counter.window_instructions() << "\nblocks run without a translation seen: "
+      << counter.unknown_blocks() << "\n";
+    for (std::size_t i = 0; i < tasks.size(); ++i) {
+      f << tasks[i].spec->name << ": " << counter.runs(i) << " runs, largest " << counter.max_per_run(i) << "\n";
+    }
+  }
+  std::fprintf(stderr, "wcet_report: qemu trace count: %.1f s, %llu log lines\n", seconds,
+               static_cast<unsigned long long>(counter.lines()));
+  if (status != 0 || !counter.window_opened() || !counter.window_closed()) {
+    c.note = "not counted: the count driver under qemu's trace failed or did not push through its window (see "
+             "qemu-trace/driver.log and counts.txt)";
+    return c;
+  }
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    if (counter.runs(i) > 0) tasks[i].instructions = static_cast<double>(counter.max_per_run(i));
+    if (counter.runs(i) > 0) ++c.dumps;
+  }
+  c.ran = c.dumps > 0;
+  if (c.ran) {
+    c.method = "qemu-trace";
+    c.window_total = static_cast<double>(counter.window_instructions());
+  }
+  char note[400];
+  std::snprintf(note, sizeof note,
+                "qemu TCG exec trace, aarch64 instructions: the largest per-run count (inclusive: the task's "
+                "function and its callees) over a window of %d ticks with both solvers at their cap while "
+                "pushing, after a short setup (the head at the box, %.0f ms stand-up, %.0f ms balance, %.0f ms "
+                "of pushing); %.0f instructions in the window in all, %.0f s",
+                kTraceWindowTicks, kTraceStandUpUs * 1e-3, kTraceBalanceUs * 1e-3, kTracePushUs * 1e-3,
+                static_cast<double>(counter.window_instructions()), seconds);
+  c.note = c.ran ? note : "not counted: no task function in the qemu trace (inlined?)";
+  return c;
+#endif
+}
+
+/// The program under callgrind (`--callgrind-driver`) or under qemu's execution trace
+/// (`--count-driver`): pushing, then a window of ticks with both solvers at their cap. Under
+/// callgrind the setup (walk to the box, a second of pushing) runs uninstrumented and the window
+/// dumps once per tick. Under the trace every instruction of the setup goes through qemu's
+/// logger too (5 us or so per executed block of about 8 instructions; a stage 2 solve is ~0.4 s),
+/// so the count driver reaches Push sooner: the head starts at the box, stand-up takes 150 ms and
+/// balance 50 ms, and it pushes for 30 ms before a window of kTraceWindowTicks ticks, between
+/// the window markers.
+int worst_case_driver(bool trace) {
+  Episode e = kEpisodes[0];
+  if (trace) e.gap_m = 0.0;
+  sim::ClosedLoopConfig c = episode_config(e);
   c.plant.mocap.blackout_from_us = c.plant.mocap.blackout_until_us = -1;
   c.plant.yank.at_us = -1;
   c.plant.imu.nan_at_us = -1;
   c.firmware.supervisor.max_plan_fallbacks = 1000;  // the window's failed plans keep pushing
   c.firmware.supervisor.overrun_limit = 64;
+  if (trace) {
+    c.firmware.supervisor.stand_up_us = kTraceStandUpUs;
+    c.firmware.supervisor.balance_settle_us = kTraceBalanceUs;
+  }
   sim::ClosedLoop loop(c);
   auto& fw = loop.firmware();
   while (loop.now_us() < 12 * kSecond && fw.mode() != Mode::Push) loop.tick();
-  loop.run_until(loop.now_us() + kSecond);
+  loop.run_until(loop.now_us() + (trace ? kTracePushUs : kSecond));
   while (fw.ticks() % loop::kHyperperiodTicks != 0) loop.tick();
   loop::LogRow row;
   while (fw.log().pop(row)) {
   }
+  const Mode before = fw.mode();
+  const std::uint32_t failures = fw.counters().stage1_failures + fw.counters().stage2_failures;
+  const int window = trace ? kTraceWindowTicks : 30;
 #if LOCOPUSH_WCET_CALLGRIND
-  CALLGRIND_START_INSTRUMENTATION;
-  CALLGRIND_ZERO_STATS;
+  if (!trace) {
+    CALLGRIND_START_INSTRUMENTATION;
+    CALLGRIND_ZERO_STATS;
+  }
 #endif
-  for (int i = 0; i < 30; ++i) {
+  if (trace) locopush_wcet_window_begin();
+  for (int i = 0; i < window; ++i) {
     fw.force_solver_iteration_cap(true);
     loop.tick();
 #if LOCOPUSH_WCET_CALLGRIND
-    CALLGRIND_DUMP_STATS;
+    if (!trace) CALLGRIND_DUMP_STATS;
 #endif
   }
+  if (trace) locopush_wcet_window_end();
 #if LOCOPUSH_WCET_CALLGRIND
-  CALLGRIND_STOP_INSTRUMENTATION;
+  if (!trace) CALLGRIND_STOP_INSTRUMENTATION;
 #endif
-  std::printf("driver: mode %s after the window\n", loop::to_string(fw.mode()));
-  return 0;
+  // stderr: under the trace, stdout may be the log.
+  std::fprintf(stderr, "driver: %.3f s simulated before the window, mode %s before and %s after it, %u solves "
+               "failed in the window (at the cap)\n", static_cast<double>(loop.now_us() - window * loop::kTickUs) * 1e-6,
+               loop::to_string(before), loop::to_string(fw.mode()),
+               fw.counters().stage1_failures + fw.counters().stage2_failures - failures);
+  // Under the trace a driver that did not push says so (the counts would not be the cap path's).
+  return !trace || (before == Mode::Push && fw.mode() == Mode::Push) ? 0 : 3;
 }
 
 // ---- platform ---------------------------------------------------------------------------------------
@@ -945,7 +1099,7 @@ int main(int argc, char** argv) {
     usage();
     return 2;
   }
-  if (o.driver) return callgrind_driver();
+  if (o.driver || o.count_driver) return worst_case_driver(o.count_driver);
   if (o.cycles == 0) o.cycles = o.quick ? 24000 : 240000;
   std::error_code ec;
   fs::create_directories(o.out, ec);
@@ -994,8 +1148,7 @@ int main(int argc, char** argv) {
   const long firmware_object = static_cast<long>(sizeof(loop::DefaultFirmware));
   const long static_memory = lib_data + lib_bss + firmware_object;
 
-  const CallgrindReport cg = plat.emulated ? CallgrindReport{false, "not counted: emulated run (callgrind is host-only)", 0}
-                                           : instructions(o, tasks);
+  const CallgrindReport cg = plat.emulated ? trace_instructions(o, tasks) : instructions(o, tasks);
 
   // Frames.
   std::vector<Frame> frames;
@@ -1038,7 +1191,7 @@ int main(int argc, char** argv) {
       "each every " + std::to_string(kBurstPeriodTicks) + " ticks; pWCET: Gumbel fit (maximum likelihood) to block "
       "maxima, per-run exceedance " + num(kExceedance, 12) + "; solver bound: cap x worst measured iteration + "
       "worst fixed cost over re-solved closed-loop problems; stack: GCC call graphs (-fcallgraph-info=su); "
-      "instructions: callgrind";
+      "instructions: " + (plat.emulated ? "qemu exec trace (aarch64)" : "callgrind");
 
   {
     std::ofstream j(dir / "wcet-report.json");
@@ -1111,6 +1264,10 @@ int main(int argc, char** argv) {
     j << "  \"stack\": {\"call_graph_files\": " << stack.files << ", \"executive_bytes\": " << stack.executive_bytes
       << ", \"indirect_call_bound_bytes\": " << stack.indirect_bound << "},\n";
     j << "  \"instructions_note\": \"" << json_escape(cg.note) << "\",\n";
+    j << "  \"instructions_method\": " << (cg.method ? "\"" + std::string(cg.method) + "\"" : std::string("null"))
+      << ",\n";
+    j << "  \"instructions_window_total\": " << (cg.window_total >= 0.0 ? num(cg.window_total, 0) : "null")
+      << ",\n";
     j << "  \"solves\": {\"stage1\": " << rec->stage1_solves << ", \"stage1_at_cap\": " << rec->stage1_at_cap
       << ", \"stage2\": " << rec->stage2_solves << ", \"stage2_at_cap\": " << rec->stage2_at_cap
       << ", \"stage1_forced\": " << rec->stage1_forced << ", \"stage2_forced\": " << rec->stage2_forced
@@ -1237,7 +1394,7 @@ int main(int argc, char** argv) {
   md << "Build the `aarch64` (or `a1-x86`) preset natively on the robot computer or copy `bin/wcet_report` and "
         "`bin/plot_wcet.py` over with the build tree's object folders, stop the controller, and run as root on an "
         "isolated CPU: `chrt -f 80 taskset -c 3 ./bin/wcet_report --out wcet-robot` (the stack and size figures "
-        "need the build tree; instruction counts come from the host report).\n";
+        "need the build tree; instruction counts come from a run under qemu or the host report).\n";
   std::printf("wcet_report: wrote %s/wcet-report.md and wcet-report.json\n", o.out.c_str());
   std::printf("%-14s %8s %9s %8s %8s %8s %8s %8s %6s %9s\n", "task", "budget", "samples", "median", "p99", "p99.9",
               "max", "pWCET", "over", "instr");
