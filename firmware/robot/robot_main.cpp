@@ -59,6 +59,8 @@ constexpr const char* kProgram = "locopush_robot";
 char g_config_text[kConfigCapacity];
 char g_path_text[kPathCapacity];
 char g_path_name[2 * robot::RobotConfig::kPathLen];
+char g_log_csv_name[2 * robot::RobotConfig::kPathLen];
+char g_can_log_name[2 * robot::RobotConfig::kPathLen];
 robot::RobotConfig g_config;
 control::Waypoint g_waypoints[control::Path::kMaxWaypoints];
 control::Path g_path;
@@ -250,9 +252,16 @@ int run(const char* config_file, bool check_only) {
               g_config.can_leg[2], g_config.can_leg[3], g_config.can_imu, g_config.mocap_device, g_config.mocap_baud);
 
   // The log's files and drain thread, before the real-time setup pins this thread.
+  // Relative names are taken from the config's folder, as path_file is.
   const bool log_rows = g_config.log_csv[0] != '\0';
-  const int csv_fd = log_rows ? open_log_file("log_csv", g_config.log_csv) : -1;
-  const int can_fd = can_log != nullptr ? open_log_file("can_log", g_config.can_log) : -1;
+  if ((log_rows && !robot::resolve_relative(config_file, g_config.log_csv, g_log_csv_name, sizeof(g_log_csv_name))) ||
+      (can_log != nullptr &&
+       !robot::resolve_relative(config_file, g_config.can_log, g_can_log_name, sizeof(g_can_log_name)))) {
+    std::fprintf(stderr, "%s: %s: log file name too long\n", kProgram, config_file);
+    return kExitConfig;
+  }
+  const int csv_fd = log_rows ? open_log_file("log_csv", g_log_csv_name) : -1;
+  const int can_fd = can_log != nullptr ? open_log_file("can_log", g_can_log_name) : -1;
   if ((log_rows && csv_fd < 0) || (can_log != nullptr && can_fd < 0)) return kExitConfig;
   static const char* bus_names[robot::RobotConfig::kLegs + 1] = {g_config.can_leg[0], g_config.can_leg[1],
                                                                    g_config.can_leg[2], g_config.can_leg[3],
@@ -334,8 +343,8 @@ int run(const char* config_file, bool check_only) {
   robot::print_link_stats(stdout, "mocap", mocap.stats());
   robot::print_alloc_counts(stdout, heap);
   if (log_rows || can_log != nullptr) {
-    robot::print_log_drain(stdout, g_drain.stats(), g_config.log_csv, firmware.log().dropped(), g_config.can_log,
-                           g_can_log.dropped());
+    robot::print_log_drain(stdout, g_drain.stats(), log_rows ? g_log_csv_name : "", firmware.log().dropped(),
+                           can_log != nullptr ? g_can_log_name : "", g_can_log.dropped());
   }
   if (robot::stop_signal() != 0) std::printf("stopped by signal %d\n", robot::stop_signal());
   return rs == robot::RunStatus::Stopped ? kExitOk : kExitStop;

@@ -4,6 +4,9 @@
 locopush_add_test(NAME test_robot_config SOURCES test_robot_config.cpp LIBS locopush_robot_runtime)
 locopush_add_test(NAME test_cyclic_runner SOURCES test_cyclic_runner.cpp LIBS locopush_robot_runtime)
 locopush_add_test(NAME test_log_drain SOURCES test_log_drain.cpp LIBS locopush_robot_runtime)
+# Figures only (rows/s and CAN frames/s the drain sustains), not a test.
+add_executable(log_drain_bench log_drain_bench.cpp)
+target_link_libraries(log_drain_bench PRIVATE locopush_robot_runtime)
 locopush_add_test(NAME test_robot_stop SOURCES test_robot_stop.cpp
   LIBS locopush_robot_runtime locopush_closed_loop LABELS "closed_loop;unit")
 

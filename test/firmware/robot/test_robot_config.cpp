@@ -201,3 +201,27 @@ TEST(RobotConfig, TheFirstErrorWinsAndEarlierLinesAreKept) {
 TEST(RobotConfig, CrLfLineEndsCountLinesLikeLf) {
   expect_error("path_file = p\r\n\r\ncpu = x\r\n", RobotConfigStatus::BadNumber, 3, "cpu");
 }
+
+TEST(RobotConfig, TheLogIsOffUnlessItsFilesAreNamed) {
+  RobotConfig c;
+  CHECK_TRUE(parse("path_file = p\n", c).ok());
+  STRCMP_EQUAL("", c.log_csv);
+  STRCMP_EQUAL("", c.can_log);
+  CHECK_TRUE(parse("path_file = p\nlog_csv = /var/log/a1/run.csv\ncan_log = can.log\nlog_period_ms = 20\n"
+                   "log_cpu = 1\npriority = 80\nlog_priority = 10\n",
+                   c)
+                 .ok());
+  STRCMP_EQUAL("/var/log/a1/run.csv", c.log_csv);
+  STRCMP_EQUAL("can.log", c.can_log);
+  LONGS_EQUAL(20, c.log_period_ms);
+  LONGS_EQUAL(1, c.log_cpu);
+  LONGS_EQUAL(10, c.log_priority);
+}
+
+TEST(RobotConfig, TheDrainThreadMayNotRunAtOrAboveTheLoopsPriority) {
+  expect_error("path_file = p\npriority = 50\nlog_priority = 50\n", RobotConfigStatus::OutOfRange, 3, "log_priority");
+  expect_error("path_file = p\nlog_priority = 60\npriority = 40\n", RobotConfigStatus::OutOfRange, 2, "log_priority");
+  expect_error("path_file = p\npriority = 0\nlog_priority = 1\n", RobotConfigStatus::OutOfRange, 3, "log_priority");
+  CHECK_TRUE(parse("path_file = p\npriority = 50\nlog_priority = 49\n").ok());
+  expect_error("path_file = p\nlog_period_ms = 0\n", RobotConfigStatus::OutOfRange, 2, "log_period_ms");
+}

@@ -137,7 +137,15 @@ int main(int argc, char** argv) {
   hal::PosixClock clock;
 
   // The log's drain thread, as in the robot program: before the real-time setup.
-  if (log_csv == nullptr && rc.log_csv[0] != '\0') log_csv = rc.log_csv;
+  static char log_name[2 * robot::RobotConfig::kPathLen];
+  if (log_csv == nullptr && rc.log_csv[0] != '\0') {
+    // From the config: relative to its folder, as on the robot.
+    if (!robot::resolve_relative(config_file, rc.log_csv, log_name, sizeof(log_name))) {
+      std::fprintf(stderr, "%s: log_csv name too long\n", kProgram);
+      return 2;
+    }
+    log_csv = log_name;
+  }
   static robot::LogDrain drain;
   int csv_fd = -1;
   if (log_csv != nullptr) {

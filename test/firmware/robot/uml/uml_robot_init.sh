@@ -36,7 +36,9 @@ duration_s = 1
 CONF
 "$LOCOPUSH_ROBOT" --config "$W/robot.conf" --check > "$W/check.txt" 2>&1
 echo "check exit $?" >> "$W/check.txt"
-"$LOCOPUSH_ROBOT" --config "$W/robot.conf" > "$W/run.txt" 2>&1
+# The 1 s run also logs: the firmware's rows and every CAN frame (the drain thread).
+{ cat "$W/robot.conf"; echo "log_csv = $W/run.csv"; echo "can_log = $W/can.log"; } > "$W/run.conf"
+"$LOCOPUSH_ROBOT" --config "$W/run.conf" > "$W/run.txt" 2>&1
 echo "run exit $?" >> "$W/run.txt"
 sed -e 's/^duration_s = 1/duration_s = 0/' "$W/robot.conf" > "$W/open.conf"
 "$LOCOPUSH_ROBOT" --config "$W/open.conf" > "$W/sigint.txt" 2>&1 &
