@@ -143,6 +143,12 @@ void ContactOptimizer<Qp>::build(const BoxPlanarState& x0, const Reference& ref)
     p.ubu[k][0] = params_.f_max_N;
     p.lbu[k][1] = -d_max;
     p.ubu[k][1] = d_max;
+    if (std::isfinite(d_now_m_) && params_.d_rate_max_mps > 0.0) {
+      const double d0 = std::clamp(d_now_m_, -d_max, d_max);
+      const double reach = params_.d_rate_max_mps * (k + 1) * dt;
+      p.lbu[k][1] = std::max(-d_max, d0 - reach);
+      p.ubu[k][1] = std::min(d_max, d0 + reach);
+    }
   }
   const BoxPlanarState& r = ref.at[N];
   VecX x_ref;

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 
 #include "firmware/control/path.hpp"
 #include "firmware/control/qp_stages.hpp"
@@ -51,6 +52,10 @@ struct ContactOptimizerParams {
   double r_force = 2e-3;          ///< on (f_c - mu m g)
   double r_offset = 2.0;          ///< on d
   double r_offset_change = 5.0;   ///< on d_k - (previous plan's d_k)
+  /// How fast the head can move along the face (the trunk's sideways speed while pushing):
+  /// with a measured contact offset, step k's d is kept within d_now +- rate (k + 1) dt.
+  /// 0 turns the bound off.
+  double d_rate_max_mps = 0.2;
   // Cross-track guidance (docs/model-notes.md): the heading reference turns toward the path by
   // atan(lateral error / lookahead), at most max_heading_correction_rad.
   double guidance_lookahead_m = 0.45;
@@ -111,6 +116,10 @@ class ContactOptimizer {
   /// and it becomes the linearisation point of the next solve.
   PlanStatus solve(const BoxPlanarState& x0, const Reference& ref, Plan& plan);
 
+  /// Where the head touches the face now (box frame, along e2; the d of the plan), for the
+  /// next solves' offset-rate bound; a non-finite value means "not known" (no head on the face).
+  void set_measured_offset(double d_now_m) { d_now_m_ = d_now_m; }
+
   const typename Qp::Problem& problem() const { return problem_; }
 
  private:
@@ -129,6 +138,7 @@ class ContactOptimizer {
   double vx_bar_[N] = {};
   double vy_bar_[N] = {};
   double d_prev_[N] = {};
+  double d_now_m_ = std::numeric_limits<double>::quiet_NaN();  ///< not known
 };
 
 extern template class ContactOptimizer<Stage1Qp>;

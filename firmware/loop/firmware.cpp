@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <ctime>
+#include <limits>
 
 #include <Eigen/Geometry>
 
@@ -67,6 +68,8 @@ ConfigStatus Firmware<S1, S2>::configure(const FirmwareConfig& config, const con
   if (!(b.mass_kg > 0.0 && b.depth_m > 0.0 && b.width_m > 0.0 && b.mu >= 0.0 && b.d_max_m() > 0.0)) {
     return ConfigStatus::BadParams;
   }
+  const double rate = config.stage1.d_rate_max_mps;
+  if (!std::isfinite(rate) || rate < 0.0) return ConfigStatus::BadParams;
   if (gait_.configure(config.gait) != control::GaitStatus::Ok) return ConfigStatus::BadGait;
   config_ = config;
   path_ = path;
@@ -158,6 +161,13 @@ void Firmware<S1, S2>::estimate() {
     path_done_ = s_box >= path_.length() - config_.path_done_m &&
                  std::hypot(box_.x_m - end.x(), box_.y_m - end.y()) <= config_.path_done_m + 0.05;
   }
+}
+
+template <class S1, class S2>
+double Firmware<S1, S2>::head_offset_on_face() const {
+  if (!robot_.position_valid || !box_.valid) return std::numeric_limits<double>::quiet_NaN();
+  const Vector3d head = robot_.position_m + robot_.R_world_body * Vector3d(config_.robot.head_reach_m, 0.0, 0.0);
+  return -std::sin(box_.yaw_rad) * (head.x() - box_.x_m) + std::cos(box_.yaw_rad) * (head.y() - box_.y_m);
 }
 
 template <class S1, class S2>
@@ -303,6 +313,7 @@ void Firmware<S1, S2>::stage1() {
       control::steer_reference_to_path<N1>(reference_, lateral, config_.stage1.guidance_lookahead_m,
                                            config_.stage1.max_heading_correction_rad);
     }
+    stage1_.set_measured_offset(head_on_face_ ? head_offset_on_face() : std::numeric_limits<double>::quiet_NaN());
     control::PlanStatus st = stage1_.solve(x0, reference_, plan1_);
     if (injected_failures_ > 0) {
       --injected_failures_;

@@ -138,6 +138,9 @@ class Firmware {
   void approach_plan();
   void shift_plan();
   bool head_touches_face() const;
+  /// The head's offset along the box's rear face (box frame, the d of stage 1), from the
+  /// estimates; NaN without both estimates.
+  double head_offset_on_face() const;
 
   hal::MotorBus& motors_;
   hal::ImuSource& imu_;

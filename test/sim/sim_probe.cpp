@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
   auto& s1 = cfg.firmware.stage1;
   env("QRP", s2.q_roll_pitch); env("QP", s2.q_pxy); env("QW", s2.q_omega); env("QV", s2.q_vxy);
   env("RF", s2.r_force); env("QZ", s2.q_pz); env("QY", s2.q_yaw);
-  env("S1D", s1.r_offset); env("S1Y", s1.q_yaw); env("S1P", s1.q_pos); env("S1L", s1.guidance_lookahead_m); env("S1F", s1.r_force); env("S1V", s1.q_vel); env("S1DD", s1.r_offset_change); env("S1G", s1.max_heading_correction_rad);
+  env("S1D", s1.r_offset); env("S1Y", s1.q_yaw); env("S1P", s1.q_pos); env("S1L", s1.guidance_lookahead_m); env("S1F", s1.r_force); env("S1V", s1.q_vel); env("S1DD", s1.r_offset_change); env("S1G", s1.max_heading_correction_rad); env("S1R", s1.d_rate_max_mps);
   if (const char* mu = std::getenv("MU")) cfg.plant.box.mu = cfg.firmware.box.mu = std::atof(mu);
   if (const char* m = std::getenv("MASS")) cfg.plant.box.mass_kg = cfg.firmware.box.mass_kg = std::atof(m);
   cfg.firmware.supervisor.overrun_limit = 64;

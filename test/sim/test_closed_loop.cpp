@@ -8,6 +8,7 @@
 #include <CppUTest/TestHarness.h>
 
 #include <cmath>
+#include <limits>
 #include <memory>
 
 using namespace locopush;
@@ -217,4 +218,17 @@ TEST(ClosedLoop, IsolatedStageTwoFailuresOnTheWayToTheBoxDoNotAddUpToAHold) {
   CHECK_TRUE(failed_while_approaching > static_cast<std::uint32_t>(loop::SupervisorParams{}.max_plan_fallbacks));
   CHECK_EQUAL(0u, loop->firmware().supervisor().fault_count(Fault::SolverFailed));
   CHECK_TRUE(loop->all_commands_valid());
+}
+
+TEST(ClosedLoop, ANegativeOrNonFiniteOffsetRateIsRefusedAtConfiguration) {
+  for (double rate : {-0.1, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    sim::ClosedLoopConfig c = straight_config(0.0, 0.3);
+    c.firmware.stage1.d_rate_max_mps = rate;
+    sim::ClosedLoop l(c);
+    CHECK_TRUE(l.config_error() != nullptr);
+  }
+  sim::ClosedLoopConfig c = straight_config(0.0, 0.3);
+  c.firmware.stage1.d_rate_max_mps = 0.0;  // off is allowed
+  sim::ClosedLoop l(c);
+  CHECK_TRUE(l.config_error() == nullptr);
 }

@@ -182,3 +182,42 @@ TEST(ContactOptimizer, GuidanceRefusesBadArgumentsAndLeavesTheReference) {
   CHECK_FALSE(steer_reference_to_path<N>(r, 0.1, 0.45, nan));
   for (int k = 0; k <= N; ++k) DOUBLES_EQUAL(s.ref.at[k].yaw_rad, r.at[k].yaw_rad, 0.0);
 }
+
+TEST(ContactOptimizer, TheOffsetMovesAlongTheFaceNoFasterThanTheHeadCan) {
+  // The box is yawed left, so an unhindered plan pushes left of centre at once. With the head
+  // measured 5 cm right of centre, the plan may only walk d over at d_rate_max_mps.
+  StraightPush s(0.3);
+  s.x0.yaw_rad = 0.15;
+  CHECK(opt.solve(s.x0, s.ref, plan) == PlanStatus::Ok);
+  const ContactPlan<N> free_plan = plan;
+  CHECK_TRUE(free_plan.d_m[0] > 0.01);
+
+  ContactOptimizer<Stage1Qp> bounded;
+  bounded.configure(box, params);
+  const double d_now = -0.05;
+  bounded.set_measured_offset(d_now);
+  CHECK(bounded.solve(s.x0, s.ref, plan) == PlanStatus::Ok);
+  CHECK_TRUE(params.d_rate_max_mps > 0.0);
+  for (int k = 0; k < N; ++k) {
+    const double reach = params.d_rate_max_mps * (k + 1) * Stage1Qp::kDt;
+    CHECK_TRUE(plan.d_m[k] >= d_now - reach - 1e-6);
+    CHECK_TRUE(plan.d_m[k] <= d_now + reach + 1e-6);
+  }
+  // It still heads for the left of centre, and the first step is where the head can be by then
+  // (the free plan swings from +12 to -8 cm between two 30 ms steps, which no trot can follow).
+  CHECK_TRUE(plan.d_m[N - 1] > plan.d_m[0]);
+  DOUBLES_EQUAL(d_now + params.d_rate_max_mps * Stage1Qp::kDt, plan.d_m[0], 1e-6);
+}
+
+TEST(ContactOptimizer, AnUnknownOffsetLeavesTheWholeFaceOpen) {
+  StraightPush s(0.3);
+  s.x0.yaw_rad = 0.15;
+  CHECK(opt.solve(s.x0, s.ref, plan) == PlanStatus::Ok);
+  const ContactPlan<N> free_plan = plan;
+  ContactOptimizer<Stage1Qp> other;
+  other.configure(box, params);
+  other.set_measured_offset(-0.05);
+  other.set_measured_offset(std::numeric_limits<double>::quiet_NaN());  // the head left the face
+  CHECK(other.solve(s.x0, s.ref, plan) == PlanStatus::Ok);
+  for (int k = 0; k < N; ++k) DOUBLES_EQUAL(free_plan.d_m[k], plan.d_m[k], 1e-9);
+}

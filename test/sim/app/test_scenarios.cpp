@@ -70,6 +70,18 @@ TEST(Scenarios, HierarchicalMpcPushesBetweenTheObstaclesWithoutTouchingOne) {
   LONGS_EQUAL(0, m.heap_allocs_after_init);
 }
 
+TEST(Scenarios, HierarchicalMpcKeepsALowFrictionBoxOnTheStraightLine) {
+  // mu 0.2, the paper's hardware estimate: the box slides on at the slightest push, so a plan
+  // whose contact point jumps across the face faster than the trot can carry the head spins it
+  // off the head (13 cm RMS and contact lost before stage 1 bounded how fast d may move).
+  const app::RunResult r = run_scenario(app::Scenario::Straight, loop::ControllerKind::Hmpc, 0.2);
+  const app::Metrics& m = r.metrics;
+  CHECK_TRUE(m.success);
+  CHECK_TRUE(m.contact_kept);
+  CHECK_TRUE(m.rms_pos_err_m < 0.03);
+  CHECK_TRUE(m.rms_heading_err_deg < 3.0);
+}
+
 TEST(Scenarios, FixedContactLosesTheBoxOnTheStraightLine) {
   const app::RunResult r = run_scenario(app::Scenario::Straight, loop::ControllerKind::FixedContact);
   const app::Metrics& m = r.metrics;
