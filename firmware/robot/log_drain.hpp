@@ -72,7 +72,11 @@ struct LogDrainStats {
 
 class LogDrain {
  public:
+#if defined(__SANITIZE_THREAD__)
+  static constexpr std::size_t kStackBytes = 2048 * 1024;  ///< ThreadSanitizer keeps ~1 MiB of its own on it
+#else
   static constexpr std::size_t kStackBytes = 256 * 1024;
+#endif
   static constexpr std::size_t kBufferBytes = 64 * 1024;
   /// Rows (or CAN records) one pass takes at most, before it looks at the other ring.
   static constexpr std::uint32_t kMaxPerPass = 1u << 16;
