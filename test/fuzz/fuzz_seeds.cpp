@@ -176,7 +176,9 @@ void simulator_input_seeds() {
               "# how it runs\r\npath_file = p.csv # the path\r\ncpu = 3\r\npriority = 80\r\n"
               "realtime = best_effort\r\nduration_s = 10\r\nlate_threshold_us = 200\r\n"
               "prefault_stack_kib = 256\r\nstop_hold_ms = 500\r\nalloc_guard = abort\r\n",
-              "path_file=x\ncontroller=fixed\n"});
+              "path_file=x\ncontroller=fixed\n",
+              "path_file = p.csv\npriority = 80\nlog_csv = run.csv\ncan_log = /tmp/a1_can.log\n"
+              "log_period_ms = 10\nlog_priority = 10\nlog_cpu = 0\n"});
 }
 
 }  // namespace
