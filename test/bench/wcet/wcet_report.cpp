@@ -89,7 +89,9 @@ constexpr hal::TimeUs kSecond = 1000000;
 constexpr double kExceedance = 1e-9;  ///< per run, for the pWCET
 constexpr int kBurstPeriodTicks = 90; ///< solvers at their cap for one solve each every 90 ms
 // The qemu trace's count driver (worst_case_driver): a short setup, then a window at the cap.
-constexpr int kTraceWindowTicks = 9;  ///< 3 runs of each stage at the cap
+/// At least 9 ticks (3 runs of each stage with the cap forced), on until each stage has had a
+/// run that reached the cap (a forced solve may stop early on a numerical breakdown), at most 15.
+constexpr int kTraceWindowTicks = 9, kTraceWindowMaxTicks = 15;
 constexpr hal::TimeUs kTraceStandUpUs = 150000, kTraceBalanceUs = 50000, kTracePushUs = 30000;
 
 // ---- options ----------------------------------------------------------------------------------
@@ -854,8 +856,12 @@ CallgrindReport trace_instructions(const Options& o, std::vector<TaskReport>& ta
   const fs::path dir = fs::path(o.out) / "qemu-trace";
   std::error_code ec;
   fs::create_directories(dir, ec);
+  // Addresses without randomisation (setarch -R, when the host has it): libc's copies take
+  // alignment-dependent paths, and the counts are then the same from run to run.
+  const bool fixed_addresses = std::system("setarch -R true > /dev/null 2>&1") == 0;
   // The log on stdout (a pipe to this process); the driver writes to stderr only.
-  const std::string cmd = "exec " + qemu + " -d in_asm,exec,nochain -D /dev/stdout '" + self_exe() +
+  const std::string cmd = std::string("exec ") + (fixed_addresses ? "setarch -R " : "") + qemu +
+                          " -d in_asm,exec,nochain -D /dev/stdout '" + self_exe() +
                           "' --count-driver 2> '" + (dir / "driver.log").string() + "'";
   std::vector<std::string> symbols;
   for (const TaskReport& t : tasks) symbols.push_back(mangled_task(task_method(t.spec->id)));
@@ -909,15 +915,23 @@ CallgrindReport trace_instructions(const Options& o, std::vector<TaskReport>& ta
     c.method = "qemu-trace";
     c.window_total = static_cast<double>(counter.window_instructions());
   }
-  char note[400];
+  char note[1024];
   std::snprintf(note, sizeof note,
                 "qemu TCG exec trace, aarch64 instructions: the largest per-run count (inclusive: the task's "
-                "function and its callees) over a window of %d ticks with both solvers at their cap while "
-                "pushing, after a short setup (the head at the box, %.0f ms stand-up, %.0f ms balance, %.0f ms "
-                "of pushing); %.0f instructions in the window in all, %.0f s",
-                kTraceWindowTicks, kTraceStandUpUs * 1e-3, kTraceBalanceUs * 1e-3, kTracePushUs * 1e-3,
-                static_cast<double>(counter.window_instructions()), seconds);
+                "function and its callees) over a window of %d ticks or more with both solvers forced to their "
+                "cap while pushing (until each stage had a run that reached the cap, at most %d), after a short "
+                "setup (the head at the box, %.0f ms stand-up, %.0f ms balance, %.0f ms of pushing); %.0f "
+                "instructions in the window in all, %.0f s%s",
+                kTraceWindowTicks, kTraceWindowMaxTicks, kTraceStandUpUs * 1e-3, kTraceBalanceUs * 1e-3,
+                kTracePushUs * 1e-3, static_cast<double>(counter.window_instructions()), seconds,
+                fixed_addresses ? "" : "; address randomisation on (no setarch -R): counts may vary by ~0.1 %");
   c.note = c.ran ? note : "not counted: no task function in the qemu trace (inlined?)";
+  // The driver's own account of its window (the iterations each forced solve reached).
+  std::ifstream log(dir / "driver.log");
+  std::string line;
+  while (std::getline(log, line)) {
+    if (c.ran && line.rfind("driver: ", 0) == 0) c.note += "; " + line;
+  }
   return c;
 #endif
 }
@@ -954,6 +968,9 @@ int worst_case_driver(bool trace) {
   const Mode before = fw.mode();
   const std::uint32_t failures = fw.counters().stage1_failures + fw.counters().stage2_failures;
   const int window = trace ? kTraceWindowTicks : 30;
+  const int window_max = trace ? kTraceWindowMaxTicks : 30;
+  int at_cap1 = 0, at_cap2 = 0, ticks = 0;
+  std::string iterations1, iterations2;
 #if LOCOPUSH_WCET_CALLGRIND
   if (!trace) {
     CALLGRIND_START_INSTRUMENTATION;
@@ -961,23 +978,38 @@ int worst_case_driver(bool trace) {
   }
 #endif
   if (trace) locopush_wcet_window_begin();
-  for (int i = 0; i < window; ++i) {
+  for (; ticks < window || (ticks < window_max && (at_cap1 == 0 || at_cap2 == 0)); ++ticks) {
     fw.force_solver_iteration_cap(true);
+    const loop::FirmwareCounters c0 = fw.counters();
     loop.tick();
 #if LOCOPUSH_WCET_CALLGRIND
     if (!trace) CALLGRIND_DUMP_STATS;
 #endif
+    const loop::FirmwareCounters& c1 = fw.counters();
+    if (c1.stage1_solves + c1.stage1_failures != c0.stage1_solves + c0.stage1_failures) {
+      const mpc::QpResult& q = fw.contact_plan().qp;
+      if (q.status == mpc::QpStatus::IterationCap) ++at_cap1;
+      iterations1 += " " + std::to_string(q.iterations);
+    }
+    if (c1.stage2_solves + c1.stage2_failures != c0.stage2_solves + c0.stage2_failures) {
+      const mpc::QpResult& q = fw.stage2_output().qp;
+      if (q.status == mpc::QpStatus::IterationCap) ++at_cap2;
+      iterations2 += " " + std::to_string(q.iterations);
+    }
   }
   if (trace) locopush_wcet_window_end();
 #if LOCOPUSH_WCET_CALLGRIND
   if (!trace) CALLGRIND_STOP_INSTRUMENTATION;
 #endif
   // stderr: under the trace, stdout may be the log.
-  std::fprintf(stderr, "driver: %.3f s simulated before the window, mode %s before and %s after it, %u solves "
-               "failed in the window (at the cap)\n", static_cast<double>(loop.now_us() - window * loop::kTickUs) * 1e-6,
+  std::fprintf(stderr, "driver: %.3f s simulated before the window of %d ticks, mode %s before and %s after "
+               "it, %u solves failed in the window; iterations of stage 1:%s (%d at the cap), stage 2:%s (%d at "
+               "the cap)\n", static_cast<double>(loop.now_us() - ticks * loop::kTickUs) * 1e-6, ticks,
                loop::to_string(before), loop::to_string(fw.mode()),
-               fw.counters().stage1_failures + fw.counters().stage2_failures - failures);
-  // Under the trace a driver that did not push says so (the counts would not be the cap path's).
+               fw.counters().stage1_failures + fw.counters().stage2_failures - failures, iterations1.c_str(), at_cap1,
+               iterations2.c_str(), at_cap2);
+  // Under the trace a driver that did not push says so (the counts would not be the cap path's);
+  // whether the stages reached the cap, the line above tells (the report quotes it).
   return !trace || (before == Mode::Push && fw.mode() == Mode::Push) ? 0 : 3;
 }
 
