@@ -7,6 +7,7 @@
 #include <cerrno>
 
 #include "firmware/robot/log_csv.hpp"
+#include "hal/linux/fd_write.hpp"
 
 namespace locopush::robot {
 
@@ -16,20 +17,6 @@ std::int64_t now_ns(clockid_t clock) {
   timespec ts{};
   clock_gettime(clock, &ts);
   return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
-
-// Blocking write of all `n` bytes, a bounded number of partial writes and EINTRs.
-bool write_all(int fd, const char* p, std::size_t n) {
-  std::size_t done = 0;
-  for (int tries = 0; done < n && tries < 64; ++tries) {
-    const ssize_t w = ::write(fd, p + done, n - done);
-    if (w > 0) {
-      done += static_cast<std::size_t>(w);
-    } else if (w < 0 && errno != EINTR) {
-      return false;
-    }
-  }
-  return done == n;
 }
 
 // The CPUs the drain may use: `cpu` alone, or every CPU this process may use but `avoid`
@@ -80,7 +67,7 @@ DrainStatus LogDrain::start(const LogDrainConfig& config) {
   if (rows) {
     char header[kLogCsvLineMax];
     const std::size_t n = format_log_csv_header(header, sizeof(header));
-    if (n == 0 || !write_all(config_.csv_fd, header, n)) return DrainStatus::WriteFailed;
+    if (n == 0 || !hal::write_all(config_.csv_fd, header, n)) return DrainStatus::WriteFailed;
     stats_.bytes += n;
   }
 
@@ -171,7 +158,7 @@ std::uint64_t LogDrain::pass() {
 }
 
 bool LogDrain::write_buffer(std::uint32_t rows) {
-  const bool ok = used_ == 0 || write_all(config_.csv_fd, buffer_, used_);
+  const bool ok = used_ == 0 || hal::write_all(config_.csv_fd, buffer_, used_);
   if (ok) {
     stats_.bytes += used_;
     stats_.rows += rows;

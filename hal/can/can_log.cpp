@@ -1,7 +1,6 @@
 #include "hal/can/can_log.hpp"
 
-#include <unistd.h>
-#include <cerrno>
+#include "hal/linux/fd_write.hpp"
 
 namespace locopush::hal {
 
@@ -112,17 +111,8 @@ int CanLog::drain(int fd, const char* const* bus_names, int n_buses, TimeUs wall
   char chunk[4096];
   std::size_t used = 0;
   int drained = 0;
-  auto flush = [&]() {  // a short write is retried a bounded number of times
-    std::size_t done = 0;
-    for (int tries = 0; done < used && tries < 64; ++tries) {
-      const ssize_t n = ::write(fd, chunk + done, used - done);
-      if (n > 0) {
-        done += static_cast<std::size_t>(n);
-      } else if (n < 0 && errno != EINTR) {
-        break;
-      }
-    }
-    const bool ok = done == used;
+  auto flush = [&]() {
+    const bool ok = write_all(fd, chunk, used);
     used = 0;
     return ok;
   };
