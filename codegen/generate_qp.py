@@ -627,7 +627,13 @@ def kernels_dynamics(st):
     out.append("  static void add_At_M_lower(const Problem& p, int k, const MM& M, MC& C) {")
     if sparse_a:
         out.append("    const MatXX& a = %s;" % A)
-        out.append("    const MatXX T = M.transpose();")
+        # T = M' by a plain loop: GCC 12 at -O1 with asserts on (the asan preset) reports the
+        # Eigen expression `const MatXX T = M.transpose()` as "may be used uninitialized" inside
+        # Eigen's aliasing check, a false positive that -Werror turns into a failed build.
+        out.append("    MatXX T;")
+        out.append("    for (int j = 0; j < nx; ++j) {")
+        out.append("      for (int i = 0; i < nx; ++i) T(i, j) = M(j, i);")
+        out.append("    }")
         for c, rws in enumerate(st.A_cols()):
             if rws:
                 out.append("    C.col(%d).template tail<%d>() += %s;" % (
