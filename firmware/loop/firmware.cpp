@@ -154,7 +154,7 @@ void Firmware<S1, S2>::estimate() {
   robot_ = robot_estimator_.estimate(now_us_);
   box_ = box_estimator_.estimate(now_us_);
   gait_.advance(kTick_s);
-  head_on_face_ = head_touches_face();
+  head_on_face_ = head_touches_face(head_across_m_);
   if (box_.valid && path_.size() >= 2) {
     const double s_box = path_.project(box_.x_m, box_.y_m);
     const Vector3d end(path_.waypoint(path_.size() - 1).x_m, path_.waypoint(path_.size() - 1).y_m, 0.0);
@@ -164,20 +164,15 @@ void Firmware<S1, S2>::estimate() {
 }
 
 template <class S1, class S2>
-double Firmware<S1, S2>::head_offset_on_face() const {
-  if (!robot_.position_valid || !box_.valid) return std::numeric_limits<double>::quiet_NaN();
-  const Vector3d head = robot_.position_m + robot_.R_world_body * Vector3d(config_.robot.head_reach_m, 0.0, 0.0);
-  return -std::sin(box_.yaw_rad) * (head.x() - box_.x_m) + std::cos(box_.yaw_rad) * (head.y() - box_.y_m);
-}
-
-template <class S1, class S2>
-bool Firmware<S1, S2>::head_touches_face() const {
+bool Firmware<S1, S2>::head_touches_face(double& across_m) const {
+  across_m = std::numeric_limits<double>::quiet_NaN();
   if (!robot_.position_valid || !box_.valid) return false;
   const Vector3d head = robot_.position_m + robot_.R_world_body * Vector3d(config_.robot.head_reach_m, 0.0, 0.0);
   const double c = std::cos(box_.yaw_rad), s = std::sin(box_.yaw_rad);
   const double dx = head.x() - box_.x_m, dy = head.y() - box_.y_m;
   const double along = c * dx + s * dy;   // box frame: -a/2 is the rear face
   const double across = -s * dx + c * dy;
+  across_m = across;
   const double face = -0.5 * config_.box.depth_m;
   return along >= face - config_.head_face_tolerance_m && along <= face + 0.5 * config_.box.depth_m &&
          std::fabs(across) <= 0.5 * config_.box.width_m;
@@ -313,7 +308,7 @@ void Firmware<S1, S2>::stage1() {
       control::steer_reference_to_path<N1>(reference_, lateral, config_.stage1.guidance_lookahead_m,
                                            config_.stage1.max_heading_correction_rad);
     }
-    stage1_.set_measured_offset(head_on_face_ ? head_offset_on_face() : std::numeric_limits<double>::quiet_NaN());
+    stage1_.set_measured_offset(head_on_face_ ? head_across_m_ : std::numeric_limits<double>::quiet_NaN());
     control::PlanStatus st = stage1_.solve(x0, reference_, plan1_);
     if (injected_failures_ > 0) {
       --injected_failures_;

@@ -137,10 +137,9 @@ class Firmware {
   void baseline_plan(bool heuristic);
   void approach_plan();
   void shift_plan();
-  bool head_touches_face() const;
-  /// The head's offset along the box's rear face (box frame, the d of stage 1), from the
-  /// estimates; NaN without both estimates.
-  double head_offset_on_face() const;
+  /// Whether the head is on the box's rear face, from the estimates; `across_m` is the head's
+  /// offset along the face (box frame, the d of stage 1), NaN without both estimates.
+  bool head_touches_face(double& across_m) const;
 
   hal::MotorBus& motors_;
   hal::ImuSource& imu_;
@@ -175,6 +174,7 @@ class Firmware {
   double ref_speed_ = 0.0;  ///< speed of the push reference now (ramped)
   double lateral_offset_m_ = 0.0;  ///< heuristic baseline's accumulated sideways shift
   bool head_on_face_ = false;
+  double head_across_m_ = 0.0;  ///< this tick's head offset along the face (head_touches_face)
   bool stage1_ran_ = false, stage2_ran_ = false;
   bool plan_failed_ = false, plan_ok_ = false;
   bool output_nonfinite_ = false;
