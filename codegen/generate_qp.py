@@ -117,7 +117,7 @@ def check_spec(spec):
     solver = spec["solver"]
     for key in ("max_iterations", "tol_stationarity", "tol_primal", "tol_gap",
                 "cold_slack_floor", "cold_mu", "warm_slack_floor", "warm_mu",
-                "fraction_to_boundary", "pivot_floor", "dual_divergence",
+                "new_contacts_slack_floor", "new_contacts_mu", "fraction_to_boundary", "pivot_floor", "dual_divergence",
                 "certificate_tolerance"):
         require(key in solver, "solver misses '%s'" % key)
     require(1 <= solver["max_iterations"] <= 1000, "max_iterations in 1..1000")
@@ -833,6 +833,8 @@ def render(st, template_dir):
         "cold_mu": number(solver["cold_mu"]),
         "warm_slack_floor": number(solver["warm_slack_floor"]),
         "warm_mu": number(solver["warm_mu"]),
+        "new_contacts_slack_floor": number(solver["new_contacts_slack_floor"]),
+        "new_contacts_mu": number(solver["new_contacts_mu"]),
         "fraction_to_boundary": number(solver["fraction_to_boundary"]),
         "pivot_floor": number(solver["pivot_floor"]),
         "dual_divergence": number(solver["dual_divergence"]),

@@ -52,16 +52,22 @@ enum class WarmStart : std::uint8_t {
   Warm,  ///< start from the previous solution, shifted by QpOptions::shift_steps
 };
 
+enum class NewContacts : std::uint8_t {
+  Cold,   ///< a changed pattern of fixed inputs starts the solve cold
+  Carry,  ///< keep the previous solution; newly free inputs and their sides start cold
+};
+
 struct QpOptions {
   WarmStart warm_start = WarmStart::Cold;
   /// How far the horizon moved since the previous solve, in prediction steps, in [0, 1]:
   /// 1 when the solve period equals the step (the previous solution is shifted by one step),
   /// solve_period / dt when it is shorter (the shift interpolates between neighbouring steps).
   double shift_steps = 1.0;
-  /// Start cold after all when the pattern of fixed inputs (swing feet) differs from the
-  /// previous solve's (after the shift): the previous multipliers then describe another
-  /// active set, and a cold start converges in fewer iterations than such a warm start.
-  bool cold_start_on_new_contacts = true;
+  /// What a warm start does where the pattern of fixed inputs (swing feet) differs from the
+  /// previous solve's after the shift: carry the previous solution over and start only the
+  /// newly free inputs and the sides they enter from the cold values (Carry), or start the
+  /// whole solve cold (Cold).
+  NewContacts on_new_contacts = NewContacts::Carry;
   /// Newton steps allowed; clamped to [0, the spec's compile-time cap].
   int max_iterations = 1 << 30;
 };

@@ -154,8 +154,11 @@ class RiccatiIpm {
 
   QpStatus setup(const Problem& p);
   void start_cold(const Problem& p);
-  void start_warm(const Problem& p, double shift);
-  void place_slacks(const Problem& p, double floor, double mu0, bool keep_duals);
+  void start_warm(const Problem& p, double shift, bool pattern_changed,
+                  const bool (&was_free)[N][NU], bool (&newly_free)[N][NU]);
+  static double cold_input(double lo, double hi, bool fixed);
+  void place_slacks(const Problem& p, double floor, double mu0, bool keep_duals,
+                    const bool (*newly_free)[NU] = nullptr);
   void extended_rows(const Problem& p, int k, const VecX& x, const VecU& u, double* v) const;
   Measures evaluate(const Problem& p);
   bool factorise(const Problem& p);
@@ -283,19 +286,24 @@ bool RiccatiIpm<St>::begin(const Problem& p, const QpOptions& options) {
   double shift = options.shift_steps;  // finite: checked above
   if (shift < 0.0) shift = 0.0;
   if (shift > 1.0) shift = 1.0;
-  if (warm && options.cold_start_on_new_contacts) {
-    // Compare the fixed inputs (swing feet) with the previous solve's, one step later when
-    // the warm start shifts by (about) one step; the last step has nothing to compare with
-    // then. A change means the previous multipliers belong to another active set.
+  // Inputs free now that were fixed in the previous solve (one step later when the warm
+  // start shifts by about one step; the repeated last step compares with itself). Their
+  // previous values and the multipliers of the rows they enter belong to another active set.
+  bool newly_free[N][NU];
+  bool pattern_changed = false;
+  if (warm) {
     const int offset = shift >= 0.5 ? 1 : 0;
-    for (int k = 0; k + offset < N && warm; ++k) {
+    for (int k = 0; k < N; ++k) {
+      const int kp = k + offset < N ? k + offset : N - 1;
       for (int i = 0; i < NU; ++i) {
-        if (is_free_[k][i] != was_free[k + offset][i]) warm = false;
+        newly_free[k][i] = is_free_[k][i] && !was_free[kp][i];
+        if (is_free_[k][i] != was_free[kp][i]) pattern_changed = true;
       }
     }
+    if (pattern_changed && options.on_new_contacts == NewContacts::Cold) warm = false;
   }
   if (warm) {
-    start_warm(p, shift);
+    start_warm(p, shift, pattern_changed, was_free, newly_free);
   } else {
     start_cold(p);
   }
@@ -476,24 +484,23 @@ QpStatus RiccatiIpm<St>::setup(const Problem& p) {
 
 // ---- starting points ---------------------------------------------------------------------
 
+// The cold value of one input: its fixed value, the middle of two bounds, or 1 inside a
+// single bound (0 when unbounded).
+template <class St>
+double RiccatiIpm<St>::cold_input(double lo, double hi, bool fixed) {
+  if (fixed) return lo;
+  if (is_bound(lo) && is_bound(hi)) return 0.5 * (lo + hi);
+  if (is_bound(lo) && lo >= 0.0) return lo + 1.0;
+  if (is_bound(hi) && hi <= 0.0) return hi - 1.0;
+  return 0.0;
+}
+
 template <class St>
 void RiccatiIpm<St>::start_cold(const Problem& p) {
   x_[0] = St::x0(p);
   for (int k = 0; k < N; ++k) {
     for (int i = 0; i < NU; ++i) {
-      const double lo = St::input_lower(p, k, i);
-      const double hi = St::input_upper(p, k, i);
-      double v = 0.0;
-      if (!is_free_[k][i]) {
-        v = lo;
-      } else if (is_bound(lo) && is_bound(hi)) {
-        v = 0.5 * (lo + hi);
-      } else if (is_bound(lo) && v <= lo) {
-        v = lo + 1.0;
-      } else if (is_bound(hi) && v >= hi) {
-        v = hi - 1.0;
-      }
-      u_[k](i) = v;
+      u_[k](i) = cold_input(St::input_lower(p, k, i), St::input_upper(p, k, i), !is_free_[k][i]);
     }
     x_[k + 1].setZero();
     St::A_times_add(p, k, x_[k], x_[k + 1]);
@@ -504,18 +511,45 @@ void RiccatiIpm<St>::start_cold(const Problem& p) {
   place_slacks(p, St::kColdSlackFloor, St::kColdMu, false);
 }
 
+// A newly free input usually is a foot whose touchdown the sampled pattern now reaches one
+// step earlier: the previous solution has it free one step later. It then takes that step's
+// value, and the sides of the rows it enters take that step's multipliers (the steps share
+// their rows' layout); it is no longer "newly free" for place_slacks. Without such a source
+// it keeps the cold value and place_slacks starts its sides cold.
 template <class St>
-void RiccatiIpm<St>::start_warm(const Problem& p, double shift) {
+void RiccatiIpm<St>::start_warm(const Problem& p, double shift, bool pattern_changed,
+                                const bool (&was_free)[N][NU], bool (&newly_free)[N][NU]) {
   // Move the previous solution `shift` steps earlier: w_k <- (1 - shift) w_k + shift w_{k+1},
   // the last step kept. shift = 1 is the classic shift by one step.
   const double keep = 1.0 - shift;
+  for (int k = 0; k + 1 < N; ++k) {
+    bool carried[NU];
+    bool any = false;
+    for (int i = 0; i < NU; ++i) {
+      carried[i] = newly_free[k][i] && was_free[k + 1][i];
+      any = any || carried[i];
+    }
+    if (shift > 0.0) u_[k] = keep * u_[k] + shift * u_[k + 1];
+    if (!any) {
+      if (shift > 0.0) {
+        for (int i = 0; i < NS; ++i) side_[k][i].z = keep * side_[k][i].z + shift * side_[k + 1][i].z;
+      }
+      continue;
+    }
+    for (int i = 0; i < NS; ++i) {
+      const int j = St::kSideRow[i];
+      const bool from_next = j >= NC ? carried[j - NC] : St::row_uses_free(p, k, j, carried);
+      side_[k][i].z = from_next ? side_[k + 1][i].z : keep * side_[k][i].z + shift * side_[k + 1][i].z;
+    }
+    for (int i = 0; i < NU; ++i) {
+      if (!carried[i]) continue;
+      u_[k](i) = u_[k + 1](i);
+      newly_free[k][i] = false;
+    }
+  }
   if (shift > 0.0) {
     for (int k = 0; k < N; ++k) x_[k] = keep * x_[k] + shift * x_[k + 1];
-    for (int k = 0; k + 1 < N; ++k) u_[k] = keep * u_[k] + shift * u_[k + 1];
     for (int k = 1; k < N; ++k) lam_[k] = keep * lam_[k] + shift * lam_[k + 1];
-    for (int k = 0; k + 1 < N; ++k) {
-      for (int i = 0; i < NS; ++i) side_[k][i].z = keep * side_[k][i].z + shift * side_[k + 1][i].z;
-    }
   }
   x_[0] = St::x0(p);
   for (int k = 0; k < N; ++k) {
@@ -523,8 +557,8 @@ void RiccatiIpm<St>::start_warm(const Problem& p, double shift) {
       const double lo = St::input_lower(p, k, i);
       const double hi = St::input_upper(p, k, i);
       double v = u_[k](i);
-      if (!is_free_[k][i]) {
-        v = lo;
+      if (!is_free_[k][i] || newly_free[k][i]) {
+        v = cold_input(lo, hi, !is_free_[k][i]);
       } else {
         if (is_bound(lo) && v < lo) v = lo;
         if (is_bound(hi) && v > hi) v = hi;
@@ -532,19 +566,32 @@ void RiccatiIpm<St>::start_warm(const Problem& p, double shift) {
       u_[k](i) = v;
     }
   }
-  place_slacks(p, St::kWarmSlackFloor, St::kWarmMu, true);
+  // After a change of pattern the solution moves further than between two solves of one
+  // pattern (tens of newtons on every step): the start keeps the primal point but stands
+  // further from the boundary, at the spec's new_contacts slack floor and mu.
+  if (pattern_changed) {
+    place_slacks(p, St::kNewContactsSlackFloor, St::kNewContactsMu, true, newly_free);
+  } else {
+    place_slacks(p, St::kWarmSlackFloor, St::kWarmMu, true, newly_free);
+  }
 }
 
 // Slacks from the current primal point, pushed to at least `floor`; duals kept (warm) but
-// raised so that s*z >= mu0, or set to mu0/s (cold). Inactive sides hold s = 1, z = 0.
+// raised so that s*z >= mu0, or set to mu0/s (cold). Inactive sides hold s = 1, z = 0. The
+// sides of rows that a newly free input enters (when `newly_free` is given) start cold.
 template <class St>
-void RiccatiIpm<St>::place_slacks(const Problem& p, double floor, double mu0, bool keep_duals) {
+void RiccatiIpm<St>::place_slacks(const Problem& p, double floor, double mu0, bool keep_duals,
+                                  const bool (*newly_free)[NU]) {
   for (int k = 0; k <= N; ++k) {
     double v[kExtStore];
     if (k < N) {
       extended_rows(p, k, x_[k], u_[k], v);
     } else {
       St::rows_N(p, x_[N], v);
+    }
+    bool any_new = false;
+    if (newly_free != nullptr && k < N) {
+      for (int i = 0; i < NU; ++i) any_new = any_new || newly_free[k][i];
     }
     for (int i = 0; i < side_count(k); ++i) {
       Side& sd = side(k, i);
@@ -554,11 +601,17 @@ void RiccatiIpm<St>::place_slacks(const Problem& p, double floor, double mu0, bo
         continue;
       }
       const int j = side_row(k, i);
+      bool fresh = false;
+      if (any_new) {
+        fresh = j >= NC ? newly_free[k][j - NC] : St::row_uses_free(p, k, j, newly_free[k]);
+      }
+      const double fl = fresh ? St::kColdSlackFloor : floor;
+      const double m0 = fresh ? St::kColdMu : mu0;
       const double slack = side_upper(k, i) ? row_upper(p, k, j) - v[j] : v[j] - row_lower(p, k, j);
-      const double s = slack > floor ? slack : floor;
-      const double z_min = mu0 / s;
+      const double s = slack > fl ? slack : fl;
+      const double z_min = m0 / s;
       sd.s = s;
-      sd.z = (keep_duals && sd.z > z_min) ? sd.z : z_min;
+      sd.z = (keep_duals && !fresh && sd.z > z_min) ? sd.z : z_min;
     }
   }
 }

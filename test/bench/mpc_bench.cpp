@@ -2,7 +2,7 @@
 // sequences of problems (host program).
 //
 //   mpc_bench --stage {1,2} --solves N [--variant dt3ms] [--seed S] [--shift X] [--cold]
-//             [--repeat R] [--json] [--dump DIR] [--profile]
+//             [--new-contacts carry|cold] [--repeat R] [--json] [--dump DIR] [--profile]
 //
 // Each problem of a sequence comes from stage1_sequence/stage2_sequence (test/mpc/reference):
 // the initial state moves, the trot phase advances by 3 ms per problem, yaw and footholds
@@ -19,7 +19,9 @@
 // sequence R times (each pass from a fresh workspace, so every pass does the same work) and
 // keeps each problem's fastest time, which filters out preemption on a shared machine. --dump DIR writes every
 // instance with its solution and status in the text format of docs/solver.md. --profile
-// (only in the mpc_bench_profile build) adds the time per solver phase.
+// (only in the mpc_bench_profile build) adds the time per solver phase. --new-contacts says
+// what a warm start does where the pattern of fixed inputs changed (QpOptions::on_new_contacts,
+// default carry); the figures of those solves are also given on their own.
 #include "test/mpc/ocp_convert.hpp"  // first: it lifts EIGEN_NO_MALLOC for this host code
 
 #include "mpc/generated/stage1_qp.hpp"
@@ -68,6 +70,7 @@ struct Options {
   std::uint64_t seed = 1;
   double shift = -1.0;  ///< -1: the solve period over the prediction step
   bool cold = false;
+  mpc::NewContacts new_contacts = mpc::NewContacts::Carry;
   int repeat = 1;
   bool json = false;
   bool profile = false;
@@ -77,7 +80,8 @@ struct Options {
 void usage() {
   std::fprintf(stderr,
                "usage: mpc_bench --stage {1,2} --solves N [--variant dt3ms] [--seed S] [--shift X]\n"
-               "                 [--cold] [--repeat R] [--json] [--dump DIR] [--profile]\n");
+               "                 [--cold] [--new-contacts carry|cold] [--repeat R] [--json] [--dump DIR]\n"
+               "                 [--profile]\n");
 }
 
 bool parse(int argc, char** argv, Options& o) {
@@ -100,6 +104,10 @@ bool parse(int argc, char** argv, Options& o) {
       o.repeat = std::atoi(argv[++i]);
     } else if (a == "--dump" && has_value) {
       o.dump_dir = argv[++i];
+    } else if (a == "--new-contacts" && has_value) {
+      const std::string v = argv[++i];
+      if (v != "carry" && v != "cold") return false;
+      o.new_contacts = v == "carry" ? mpc::NewContacts::Carry : mpc::NewContacts::Cold;
     } else if (a == "--cold") {
       o.cold = true;
     } else if (a == "--json") {
@@ -152,6 +160,21 @@ struct Figures {
   double max_complementarity = 0.0;
 };
 
+// True when problem `cur`'s pattern of fixed inputs (lbu == ubu) differs from `prev`'s after
+// the warm start's shift (one step when it shifts by half a step or more).
+bool pattern_changed(const t::OcpProblem& prev, const t::OcpProblem& cur, double shift) {
+  const int offset = shift >= 0.5 ? 1 : 0;
+  for (int k = 0; k < cur.N; ++k) {
+    const int kp = std::min(k + offset, cur.N - 1);
+    for (int i = 0; i < cur.nu; ++i) {
+      const bool fixed_now = cur.lbu[k](i) == cur.ubu[k](i);
+      const bool fixed_before = prev.lbu[kp](i) == prev.ubu[kp](i);
+      if (fixed_now != fixed_before) return true;
+    }
+  }
+  return false;
+}
+
 double percentile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
   const std::size_t i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) - 1;
@@ -171,6 +194,7 @@ bool run(const Options& o, const std::vector<t::OcpProblem>& sequence, Convert c
   mpc::QpOptions options;
   options.warm_start = o.cold ? mpc::WarmStart::Cold : mpc::WarmStart::Warm;
   options.shift_steps = o.shift;
+  options.on_new_contacts = o.new_contacts;
   f.times_us.assign(sequence.size(), 0.0);
   f.iterations.assign(sequence.size(), 0);
   for (int pass = 0; pass < o.repeat; ++pass) {
@@ -271,6 +295,21 @@ int main(int argc, char** argv) {
   }
   if (!ok) return 1;
 
+  // The solves whose warm start met a new pattern of fixed inputs, on their own.
+  std::vector<double> change_us;
+  std::vector<double> change_its;
+  for (std::size_t i = 1; i < sequence.size(); ++i) {
+    if (!pattern_changed(sequence[i - 1], sequence[i], o.shift)) continue;
+    change_us.push_back(f.times_us[i]);
+    change_its.push_back(f.iterations[i]);
+  }
+  const bool any_change = !change_us.empty();
+  const double change_median = any_change ? percentile(change_us, 0.5) : 0.0;
+  const double change_max = any_change ? *std::max_element(change_us.begin(), change_us.end()) : 0.0;
+  const double change_it_median = any_change ? percentile(change_its, 0.5) : 0.0;
+  const double change_it_max = any_change ? *std::max_element(change_its.begin(), change_its.end()) : 0.0;
+  const char* new_contacts = o.new_contacts == mpc::NewContacts::Carry ? "carry" : "cold";
+
   std::vector<double> its(f.iterations.begin(), f.iterations.end());
   const double median = percentile(f.times_us, 0.5);
   const double p99 = percentile(f.times_us, 0.99);
@@ -294,7 +333,9 @@ int main(int argc, char** argv) {
     for (int s = 0; s < mpc::kQpStatusCount; ++s) {
       std::printf("%s\"%s\": %d", s ? ", " : "", mpc::kQpStatusNames[s], f.status_count[s]);
     }
-    std::printf("}");
+    std::printf("}, \"new_contacts\": \"%s\", \"pattern_change\": {\"solves\": %zu, \"median_us\": %.3f, "
+                "\"max_us\": %.3f, \"iterations_median\": %.1f, \"iterations_max\": %.0f}",
+                new_contacts, change_us.size(), change_median, change_max, change_it_median, change_it_max);
 #ifdef LOCOPUSH_QP_PROFILE
     if (o.profile) {
       const char* names[mpc::core::kPhaseCount] = {"setup", "residuals", "factorisation",
@@ -313,6 +354,9 @@ int main(int argc, char** argv) {
                 o.repeat > 1 ? ", fastest of the passes per problem" : "");
     std::printf("  solve time [us]: median %.2f  p99 %.2f  max %.2f\n", median, p99, max);
     std::printf("  iterations: median %.0f  mean %.2f  max %d  (cap %d)\n", it_median, it_mean, it_max, cap);
+    std::printf("  new fixed-input pattern (%s): %zu solves, time median %.2f max %.2f us, iterations "
+                "median %.0f max %.0f\n",
+                new_contacts, change_us.size(), change_median, change_max, change_it_median, change_it_max);
     std::printf("  workspace %zu B, problem data %zu B\n", workspace_bytes, problem_bytes);
     std::printf("  largest KKT residuals of solved problems: stationarity %.2e  primal %.2e  "
                 "complementarity %.2e\n",

@@ -13,6 +13,7 @@
 #include <memory>
 #include <vector>
 
+using locopush::mpc::NewContacts;
 using locopush::mpc::QpOptions;
 using locopush::mpc::QpResult;
 using locopush::mpc::QpStatus;
@@ -204,6 +205,48 @@ TEST(Stage2Qp, WarmStartNeedsFewerIterationsThanColdStartOnAClosedLoopSequence) 
   std::printf("\n  stage 2 closed-loop sequence: %.2f iterations cold, %.2f warm (average)\n",
               static_cast<double>(cold) / n, static_cast<double>(warm) / n);
   CHECK_TRUE(warm < cold);
+}
+
+TEST(Stage2Qp, CarryingTheSolutionAcrossAContactChangeSavesIterationsOverAColdStart) {
+  // Where the sampled contact pattern moves on by a step, the warm start keeps the previous
+  // solution (newly free feet take their values from the next step) instead of starting
+  // cold. Both must reach the same optimum; carrying must take fewer Newton steps in total
+  // over the solves that met a new pattern.
+  const std::vector<t::OcpProblem> sequence = t::stage2_sequence(12, 400);
+  QpOptions carry;
+  carry.warm_start = WarmStart::Warm;
+  carry.shift_steps = t::kSolvePeriod / t::kStageDt;
+  carry.on_new_contacts = NewContacts::Carry;
+  QpOptions cold = carry;
+  cold.on_new_contacts = NewContacts::Cold;
+  auto cold_ws = std::make_unique<s2::Workspace>();
+  long carry_steps = 0;
+  long cold_steps = 0;
+  int changes = 0;
+  for (std::size_t n = 0; n < sequence.size(); ++n) {
+    load(sequence[n]);
+    const QpResult rc = cold_ws->solve(*problem, cold);
+    const QpResult rw = solve(carry);
+    CHECK_TRUE(rc.status == QpStatus::Solved);
+    CHECK_TRUE(rw.status == QpStatus::Solved);
+    CHECK_TRUE(t::relative_difference(rw.objective, rc.objective) < 1e-7);
+    bool changed = false;
+    for (int k = 0; n > 0 && k < s2::N; ++k) {
+      for (int i = 0; i < s2::nu; ++i) {
+        const bool fixed_now = sequence[n].lbu[k](i) == sequence[n].ubu[k](i);
+        const bool fixed_before = sequence[n - 1].lbu[k](i) == sequence[n - 1].ubu[k](i);
+        changed = changed || fixed_now != fixed_before;
+      }
+    }
+    if (!changed) continue;
+    ++changes;
+    carry_steps += rw.iterations;
+    cold_steps += rc.iterations;
+  }
+  std::printf("\n  stage 2, %d solves after a contact change: %.2f iterations carried, %.2f cold\n",
+              changes, static_cast<double>(carry_steps) / changes, static_cast<double>(cold_steps) / changes);
+  CHECK_TRUE(changes >= 20);
+  CHECK_TRUE(carry_steps < cold_steps);
 }
 
 TEST(Stage2Qp, SolvesWithoutTouchingTheHeap) {
