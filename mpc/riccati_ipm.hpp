@@ -68,6 +68,7 @@ inline void profile_phase(Phase) {}
 template <class St>
 class RiccatiIpm {
  public:
+  using Structure = St;
   static constexpr int N = St::N;
   static constexpr int NX = St::nx;
   static constexpr int NU = St::nu;

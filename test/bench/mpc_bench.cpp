@@ -24,6 +24,8 @@
 // default carry); the figures of those solves are also given on their own.
 #include "test/mpc/ocp_convert.hpp"  // first: it lifts EIGEN_NO_MALLOC for this host code
 
+#include "test/bench/flop_floor.hpp"
+
 #include "mpc/generated/stage1_qp.hpp"
 #include "mpc/generated/stage2_qp.hpp"
 #include "test/mpc/reference/ocp_text.hpp"
@@ -154,6 +156,7 @@ void rediscretise(t::OcpProblem& p, double dt_from, double dt_to) {
 struct Figures {
   std::vector<double> times_us;
   std::vector<int> iterations;
+  std::vector<long> flops_per_iteration;  ///< iteration_flops() of each problem's structure
   int status_count[mpc::kQpStatusCount] = {};
   double max_stationarity = 0.0;
   double max_primal = 0.0;
@@ -181,8 +184,26 @@ double percentile(std::vector<double> v, double q) {
   return v[std::min(i, v.size() - 1)];
 }
 
+template <class St>
+long problem_iteration_flops(const t::OcpProblem& p) {
+  int m[St::N];
+  int rows[St::N];
+  for (int k = 0; k < St::N; ++k) {
+    m[k] = 0;
+    rows[k] = 0;
+    for (int i = 0; i < St::nu; ++i) {
+      if (p.lbu[k](i) == p.ubu[k](i)) continue;
+      ++m[k];
+      rows[k] += locopush::bench::b_column_rows<St>(i);
+    }
+  }
+  return locopush::bench::iteration_flops<St>(m, rows);
+}
+
 template <class Problem, class Workspace, class Convert>
 bool run(const Options& o, const std::vector<t::OcpProblem>& sequence, Convert convert, Figures& f) {
+  using St = typename Workspace::Structure;
+  for (const t::OcpProblem& p : sequence) f.flops_per_iteration.push_back(problem_iteration_flops<St>(p));
   std::vector<std::unique_ptr<Problem>> problems;
   for (std::size_t i = 0; i < sequence.size(); ++i) {
     problems.push_back(std::make_unique<Problem>());
@@ -310,6 +331,33 @@ int main(int argc, char** argv) {
   const double change_it_max = any_change ? *std::max_element(change_its.begin(), change_its.end()) : 0.0;
   const char* new_contacts = o.new_contacts == mpc::NewContacts::Carry ? "carry" : "cold";
 
+  // The floor: each solve's iterations times its iteration's flops, at the throughput this
+  // core reaches on the stage's own small products. The fit time = fixed + ratio * floor over
+  // the solves that iterated gives the cost per iteration relative to the floor (ratio) and
+  // the cost of a solve that no iteration explains (setup, checks, the warm start).
+  const double throughput = o.stage == 1 ? locopush::bench::small_kernel_throughput<mpc::stage1::Structure>()
+                                         : locopush::bench::small_kernel_throughput<mpc::stage2::Structure>();
+  std::vector<double> floor_iteration_us;
+  double sx = 0.0, sy = 0.0, sxx = 0.0, sxy = 0.0;
+  int fitted = 0;
+  for (std::size_t i = 0; i < sequence.size(); ++i) {
+    const double per_iteration = static_cast<double>(f.flops_per_iteration[i]) / throughput;
+    floor_iteration_us.push_back(per_iteration);
+    if (f.iterations[i] < 1) continue;
+    const double x = f.iterations[i] * per_iteration;
+    sx += x;
+    sy += f.times_us[i];
+    sxx += x * x;
+    sxy += x * f.times_us[i];
+    ++fitted;
+  }
+  const double denominator = fitted * sxx - sx * sx;
+  const double ratio_to_floor = denominator > 0.0 ? (fitted * sxy - sx * sy) / denominator : 0.0;
+  const double fixed_us = fitted > 0 ? (sy - ratio_to_floor * sx) / fitted : 0.0;
+  const double floor_us = percentile(floor_iteration_us, 0.5);
+  std::vector<double> flops(f.flops_per_iteration.begin(), f.flops_per_iteration.end());
+  const double flops_median = percentile(flops, 0.5);
+
   std::vector<double> its(f.iterations.begin(), f.iterations.end());
   const double median = percentile(f.times_us, 0.5);
   const double p99 = percentile(f.times_us, 0.99);
@@ -333,7 +381,10 @@ int main(int argc, char** argv) {
     for (int s = 0; s < mpc::kQpStatusCount; ++s) {
       std::printf("%s\"%s\": %d", s ? ", " : "", mpc::kQpStatusNames[s], f.status_count[s]);
     }
-    std::printf("}, \"new_contacts\": \"%s\", \"pattern_change\": {\"solves\": %zu, \"median_us\": %.3f, "
+    std::printf("}, \"flops_per_iteration\": %.0f, \"throughput_flops_per_us\": %.1f, "
+                "\"floor_us_per_iteration\": %.3f, \"ratio_to_floor\": %.3f, \"fixed_us_per_solve\": %.3f",
+                flops_median, throughput, floor_us, ratio_to_floor, fixed_us);
+    std::printf(", \"new_contacts\": \"%s\", \"pattern_change\": {\"solves\": %zu, \"median_us\": %.3f, "
                 "\"max_us\": %.3f, \"iterations_median\": %.1f, \"iterations_max\": %.0f}",
                 new_contacts, change_us.size(), change_median, change_max, change_it_median, change_it_max);
 #ifdef LOCOPUSH_QP_PROFILE
@@ -357,6 +408,9 @@ int main(int argc, char** argv) {
     std::printf("  new fixed-input pattern (%s): %zu solves, time median %.2f max %.2f us, iterations "
                 "median %.0f max %.0f\n",
                 new_contacts, change_us.size(), change_median, change_max, change_it_median, change_it_max);
+    std::printf("  floor: %.0f flops per iteration (median), %.0f flops/us on the stage's products -> "
+                "floor_us_per_iteration %.3f; fit over %d solves: ratio_to_floor %.2f, fixed %.2f us per solve\n",
+                flops_median, throughput, floor_us, fitted, ratio_to_floor, fixed_us);
     std::printf("  workspace %zu B, problem data %zu B\n", workspace_bytes, problem_bytes);
     std::printf("  largest KKT residuals of solved problems: stationarity %.2e  primal %.2e  "
                 "complementarity %.2e\n",
