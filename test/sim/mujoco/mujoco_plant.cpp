@@ -295,6 +295,7 @@ void MujocoPlant::reset() {
   imu_sample_ = hal::ImuSample{};
   imu_sample_new_ = false;
   imu_nan_done_ = false;
+  imu_sample_us_ = -1;
   next_mocap_us_ = 0;
   mocap_head_ = 0;
   mocap_count_ = 0;
@@ -346,6 +347,7 @@ void MujocoPlant::set_trunk_state(const TrunkState& s) {
   }
   mj_forward(m_, d_);
   update_truth(imu_point_velocity_w());
+  imu_sample_us_ = -1;
 }
 
 void MujocoPlant::set_joint_state(const double q_rad[hal::kNumJoints], const double dq_radps[hal::kNumJoints]) {
@@ -355,6 +357,7 @@ void MujocoPlant::set_joint_state(const double q_rad[hal::kNumJoints], const dou
   }
   mj_forward(m_, d_);
   update_truth(imu_point_velocity_w());
+  imu_sample_us_ = -1;
 }
 
 void MujocoPlant::set_box_state(const BoxState& s, double z_m) {
@@ -362,6 +365,7 @@ void MujocoPlant::set_box_state(const BoxState& s, double z_m) {
             Eigen::Vector3d(s.vx_mps, s.vy_mps, 0.0), s.yaw_rate_radps);
   mj_forward(m_, d_);
   update_truth(imu_point_velocity_w());
+  imu_sample_us_ = -1;
 }
 
 void MujocoPlant::set_trunk_external_wrench(const Eigen::Vector3d& force_w, const Eigen::Vector3d& torque_w) {
@@ -694,9 +698,17 @@ void MujocoPlant::sample_sensors() {
       s.quat_wxyz[1] = q.x();
       s.quat_wxyz[2] = q.y();
       s.quat_wxyz[3] = q.z();
+      Eigen::Vector3d specific_force_b = truth_.specific_force_b;
+      const Eigen::Vector3d v_imu = imu_point_velocity_w();
+      if (imu_sample_us_ >= 0 && now_us_ > imu_sample_us_) {
+        const Eigen::Vector3d accel_w = (v_imu - imu_velocity_at_sample_w_) / (1e-6 * static_cast<double>(now_us_ - imu_sample_us_));
+        specific_force_b = q.conjugate() * (accel_w + Eigen::Vector3d(0.0, 0.0, config_.gravity_mps2));
+      }
+      imu_velocity_at_sample_w_ = v_imu;
+      imu_sample_us_ = now_us_;
       for (int i = 0; i < 3; ++i) {
         s.gyro[i] = truth_.trunk.omega_b(i);
-        s.accel[i] = truth_.specific_force_b(i);
+        s.accel[i] = specific_force_b(i);
         if (ic.gyro_noise_std_radps > 0.0) s.gyro[i] += ic.gyro_noise_std_radps * unit_normal_(rng_);
         if (ic.accel_noise_std_mps2 > 0.0) s.accel[i] += ic.accel_noise_std_mps2 * unit_normal_(rng_);
       }

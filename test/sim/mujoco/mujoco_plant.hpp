@@ -204,6 +204,11 @@ class MujocoPlant final : public PlantInterface {
   hal::ImuSample imu_sample_;
   bool imu_sample_new_ = false;
   bool imu_nan_done_ = false;
+  // The IMU reports the mean specific force since its previous sample (a real accelerometer's
+  // anti-aliasing filter does about that): taking the last 0.5 ms step alone would see half of
+  // each touch-down's impulse, at random. -1: no previous sample (after a reset or a teleport).
+  Eigen::Vector3d imu_velocity_at_sample_w_ = Eigen::Vector3d::Zero();
+  std::int64_t imu_sample_us_ = -1;
   TimeUs next_mocap_us_ = 0;
   std::vector<hal::MocapPose> mocap_queue_;
   int mocap_head_ = 0;

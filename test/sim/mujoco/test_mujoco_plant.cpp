@@ -262,6 +262,33 @@ TEST(MujocoStanding, JointsAndImuReportEveryMillisecondStampedAtTheSampleTime) {
   DOUBLES_EQUAL(plant->truth().trunk.orientation.w(), imu.quat_wxyz[0], 0.0);
 }
 
+TEST(MujocoStanding, TheAccelerometerReadsTheMeanAccelerationSinceItsPreviousSample) {
+  // A push on the trunk that acts in the first half of every millisecond only: an
+  // accelerometer that took the last 0.5 ms step alone would never see it (the plant's IMU
+  // did that until December 2026, and the force balance read every touch-down's impulse
+  // at random). Summed over the samples, the specific force rotated to the world, less
+  // gravity, times the 1 ms period is the trunk's velocity change.
+  plant->run_until(500000);
+  hal::ImuSample s;
+  plant->imu(s);
+  const Eigen::Vector3d v0 = plant->truth().trunk.velocity_w;
+  Eigen::Vector3d integral = Eigen::Vector3d::Zero();
+  int samples = 0;
+  for (int k = 0; k < 200; ++k) {  // 100 ms
+    plant->set_trunk_external_wrench(k % 2 == 0 ? Eigen::Vector3d(40.0, 0.0, 0.0) : Eigen::Vector3d::Zero(),
+                                     Eigen::Vector3d::Zero());
+    plant->step();
+    if (!plant->imu(s)) continue;
+    const Eigen::Quaterniond q(s.quat_wxyz[0], s.quat_wxyz[1], s.quat_wxyz[2], s.quat_wxyz[3]);
+    integral += (q * Eigen::Vector3d(s.accel[0], s.accel[1], s.accel[2]) - Eigen::Vector3d(0.0, 0.0, kG)) * 1e-3;
+    ++samples;
+  }
+  LONGS_EQUAL(100, samples);
+  const Eigen::Vector3d dv = plant->truth().trunk.velocity_w - v0;
+  CHECK_TRUE(dv.x() > 0.05);  // the push moved the trunk (40 N for 50 ms on 13.74 kg: 0.15 m/s at most)
+  for (int i = 0; i < 3; ++i) DOUBLES_EQUAL(dv(i), integral(i), 1e-9);
+}
+
 TEST(MujocoStanding, MocapArrivesAt100HzWithExactlyTheConfiguredLatency) {
   PlantConfig c;
   c.mocap.latency_us = 15000;
