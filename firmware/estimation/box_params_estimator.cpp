@@ -39,6 +39,7 @@ const char* to_string(BoxParamsStatus s) {
     case BoxParamsStatus::OutOfOrder: return "out-of-order";
     case BoxParamsStatus::Outlier: return "outlier";
     case BoxParamsStatus::NoForceHistory: return "no-force-history";
+    case BoxParamsStatus::Unmeasured: return "unmeasured";
   }
   return "unknown";
 }
@@ -132,6 +133,20 @@ BoxParamsStatus BoxParamsEstimator::on_force(TimeUs t_us, double fx_N, double fy
   }
   store(t_us, fx_N, fy_N, true, head_on_face);
   return BoxParamsStatus::Accepted;
+}
+
+BoxParamsStatus BoxParamsEstimator::on_no_force(TimeUs t_us, bool head_on_face) {
+  if (!valid_time(t_us)) {
+    ++counters_.rejected_non_finite;
+    return BoxParamsStatus::NonFinite;
+  }
+  if (count_ > 0 && t_us <= tick(0).t_us) {
+    ++counters_.rejected_out_of_order;
+    return BoxParamsStatus::OutOfOrder;
+  }
+  ++counters_.unmeasured_force;
+  store(t_us, 0.0, 0.0, false, head_on_face);
+  return BoxParamsStatus::Unmeasured;
 }
 
 BoxParamsStatus BoxParamsEstimator::integrate(TimeUs t1, TimeUs t2, double& ix,

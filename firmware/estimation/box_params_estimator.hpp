@@ -76,6 +76,7 @@ enum class BoxParamsStatus : std::uint8_t {
   Outlier,         ///< force above max_force_N, speed above max_speed_mps, or a window residual
                    ///< above max_innovation_sigma: rejected
   NoForceHistory,  ///< the force ring does not cover the window or has a gap in it: dropped
+  Unmeasured,      ///< the caller could not measure the force this tick: a hole in the ring
 };
 
 const char* to_string(BoxParamsStatus s);
@@ -132,6 +133,7 @@ struct BoxParamsCounters {
   std::uint32_t skipped_no_contact = 0;     ///< windows
   std::uint32_t skipped_slow = 0;           ///< velocity samples (or windows) not sliding
   std::uint32_t rejected_non_finite = 0;    ///< inputs (force and velocity)
+  std::uint32_t unmeasured_force = 0;       ///< ticks the caller had no force for (on_no_force)
   std::uint32_t rejected_out_of_order = 0;  ///< inputs
   std::uint32_t rejected_outlier = 0;       ///< inputs: force or speed too large
   std::uint32_t rejected_innovation = 0;    ///< windows: residual too large
@@ -154,6 +156,9 @@ class BoxParamsEstimator {
 
   /// Every control tick: the force applied to the box now [N, world] and head contact.
   BoxParamsStatus on_force(TimeUs t_us, double fx_N, double fy_N, bool head_on_face);
+  /// Every control tick without a force measurement (a singular stance leg, no IMU): leaves a
+  /// hole in the ring, so no window reaches across it. Not an input error: counted apart.
+  BoxParamsStatus on_no_force(TimeUs t_us, bool head_on_face);
   /// Every accepted box mocap sample: the box velocity [m/s, world] at the sample's own time.
   BoxParamsStatus on_box_motion(TimeUs t_sample_us, double vx_mps, double vy_mps, bool box_jumped);
 

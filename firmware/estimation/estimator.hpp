@@ -137,6 +137,9 @@ class BoxEstimator {
   void reset();
   SampleStatus on_mocap(const hal::MocapPose& pose);
   BoxEstimate estimate(TimeUs now_us) const;
+  /// Arrival time of the last sample that restarted the filter (-1: none yet); the same as
+  /// estimate(t).jumped_at_us, without the prediction.
+  TimeUs jumped_at_us() const { return jumped_at_us_; }
   const Counters& counters() const { return counters_; }
 
  private:

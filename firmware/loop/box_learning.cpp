@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include <Eigen/LU>
 
@@ -58,9 +57,12 @@ void BoxLearning::on_tick(std::uint32_t tick, hal::TimeUs now_us, bool pushing, 
   // recovery after a yank, 0.8 rad/s at the edge read as a 38 kg box for a 4.5 kg one).
   const bool central = head.known && std::fabs(head.across_m) <= params_.max_offset * d_max_m;
   const bool slow_turn = std::fabs(box.yaw_rate_radps) <= params_.max_yaw_rate_radps;
-  const double nan = std::numeric_limits<double>::quiet_NaN();  // rejected, and the window with it
-  estimator_.on_force(now_us, force_valid_ ? force_N_.x() : nan, force_valid_ ? force_N_.y() : nan,
-                      pushing && head.on_face && central && slow_turn);
+  const bool fits = pushing && head.on_face && central && slow_turn;
+  if (force_valid_) {
+    estimator_.on_force(now_us, force_N_.x(), force_N_.y(), fits);
+  } else {
+    estimator_.on_no_force(now_us, fits);  // a hole: no window reaches across it
+  }
 }
 
 Eigen::Vector2d push_force_on_box(const hal::MotorStates& joints, const control::GaitScheduler& gait,

@@ -113,7 +113,7 @@ void Firmware<S1, S2>::read_inputs() {
     const estimation::SampleStatus s = robot ? robot_estimator_.on_mocap(pose) : box_estimator_.on_mocap(pose);
     if (s != estimation::SampleStatus::Accepted) ++counters_.mocap_rejected;
     if (s == estimation::SampleStatus::Accepted && !robot) {
-      box_learning_.on_box_sample(pose, box_estimator_.estimate(pose.sample_time_us).jumped_at_us == pose.arrival_us);
+      box_learning_.on_box_sample(pose, box_estimator_.jumped_at_us() == pose.arrival_us);
     }
   }
 }

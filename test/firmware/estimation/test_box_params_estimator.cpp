@@ -65,6 +65,7 @@ struct Sim {
   bool contact = true;
   double contact_lost_from_s = -1.0;  ///< the head leaves the face for 0.1 s (< 0: never)
   int drop_tick_every = 0;            ///< every n-th force tick goes missing (0: none)
+  int unmeasured_every = 0;           ///< every n-th force tick the caller could not measure
 };
 
 // 1 kHz force ticks (with 1.5 N noise); at 100 Hz the box velocity at its sample time, `delay`
@@ -85,7 +86,12 @@ Run push(BoxParamsEstimator& est, const Box& box, const Sim& sim = Sim{}, Hook h
     const double tf = k * 1e-3, lost = sim.contact_lost_from_s;
     const bool contact = sim.contact && !(lost >= 0 && tf >= lost && tf < lost + 0.1);
     const bool dropped = sim.drop_tick_every > 0 && k % sim.drop_tick_every == 0;
-    if (!dropped) est.on_force(t_us, fx + nf(rng), fy + nf(rng), contact);
+    const bool unmeasured = sim.unmeasured_every > 0 && k % sim.unmeasured_every == 0;
+    if (unmeasured) {
+      CHECK_TRUE(est.on_no_force(t_us, contact) == BoxParamsStatus::Unmeasured);
+    } else if (!dropped) {
+      est.on_force(t_us, fx + nf(rng), fy + nf(rng), contact);
+    }
     const TimeUs ts = t_us - delay_us;
     if (ts >= 0 && ts % 10000 == 0) {
       double vx, vy;
@@ -256,6 +262,21 @@ TEST(BoxParamsEstimator, AMissingTickOrAContactLossDropsOnlyTheWindowsOverIt) {
   CHECK_TRUE(r.mass_err < 0.15 && r.mu_err < 0.15);
 }
 
+TEST(BoxParamsEstimator, AnUnmeasuredTickIsAHoleCountedApartFromBadInput) {
+  // The force balance has no value on some ticks (a stance leg at a singular pose, no IMU):
+  // the windows over such a tick are dropped as over a missing one, and the tick is not an
+  // input error.
+  Box box;
+  Sim sim;
+  sim.unmeasured_every = 400;
+  const Run r = push(est, box, sim);
+  const BoxParamsCounters& c = est.counters();
+  UNSIGNED_LONGS_EQUAL(26, c.unmeasured_force);  // ticks 0, 400, ..., 10000
+  UNSIGNED_LONGS_EQUAL(0, c.rejected_non_finite);
+  CHECK_TRUE(c.force_history_gaps >= 500 && c.force_history_gaps <= 680);  // as for missing ticks
+  CHECK_TRUE(r.mass_err < 0.15 && r.mu_err < 0.15);
+}
+
 // After box_jumped no window reaches back across the jump: the next window closes 0.25 s
 // (25 samples at 100 Hz) after the first sample that follows it.
 TEST(BoxParamsEstimator, ABoxJumpRestartsTheWindows) {
@@ -373,7 +394,7 @@ TEST(BoxParamsEstimator, ConfigureRejectsBadParameters) {
 }
 
 TEST(BoxParamsEstimator, EveryStatusHasAName) {
-  for (int s = 0; s <= static_cast<int>(BoxParamsStatus::NoForceHistory); ++s) {
+  for (int s = 0; s <= static_cast<int>(BoxParamsStatus::Unmeasured); ++s) {
     CHECK_TRUE(std::strcmp(to_string(static_cast<BoxParamsStatus>(s)), "unknown") != 0);
   }
 }

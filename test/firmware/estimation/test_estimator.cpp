@@ -279,10 +279,12 @@ TEST(BoxEstimator, ABoxTurnedByHandRestartsTheFilterInsteadOfSpinningIt) {
           SampleStatus::Accepted);
   }
   CHECK_EQUAL(-1, est.estimate(1010000).jumped_at_us);
+  CHECK_EQUAL(-1, est.jumped_at_us());
   CHECK(est.on_mocap(pose_at(Eigen::Vector3d(0.303, 0.0, 0.2), M_PI / 2, 1.01, 0.01, MocapBody::Box)) ==
         SampleStatus::Accepted);
   const BoxEstimate e = est.estimate(1021000);
   CHECK_EQUAL(1020000, e.jumped_at_us);
+  CHECK_EQUAL(1020000, est.jumped_at_us());  // what the executive asks at each box sample
   DOUBLES_EQUAL(M_PI / 2, e.yaw_rad, 1e-9);
   DOUBLES_EQUAL(0.0, e.yaw_rate_radps, 0.0);
   UNSIGNED_LONGS_EQUAL(1, est.counters().box_jumps);
