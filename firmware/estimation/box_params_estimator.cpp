@@ -107,8 +107,9 @@ void BoxParamsEstimator::store(TimeUs t_us, double fx, double fy, bool valid, bo
   count_ = std::min(count_ + 1, kBoxForceHistoryTicks);
 }
 
-BoxParamsStatus BoxParamsEstimator::on_force(TimeUs t_us, double fx_N, double fy_N,
-                                             bool head_on_face) {
+// The stamp of a force tick: finite, in range and newer than the ring's newest. A long run of
+// older stamps means the newest one was bogus (far ahead): the ring starts afresh.
+BoxParamsStatus BoxParamsEstimator::check_force_stamp(TimeUs t_us) {
   if (!valid_time(t_us)) {
     ++counters_.rejected_non_finite;
     return BoxParamsStatus::NonFinite;
@@ -116,11 +117,18 @@ BoxParamsStatus BoxParamsEstimator::on_force(TimeUs t_us, double fx_N, double fy
   if (count_ > 0 && t_us <= tick(0).t_us) {
     ++counters_.rejected_out_of_order;
     if (++force_reject_run_ < kRestartAfterRejects) return BoxParamsStatus::OutOfOrder;
-    ++counters_.time_restarts;  // the newest stamp was bogus, far ahead: start afresh
+    ++counters_.time_restarts;
     count_ = 0;
     newest_ = -1;
   }
   force_reject_run_ = 0;
+  return BoxParamsStatus::Accepted;
+}
+
+BoxParamsStatus BoxParamsEstimator::on_force(TimeUs t_us, double fx_N, double fy_N,
+                                             bool head_on_face) {
+  const BoxParamsStatus stamp = check_force_stamp(t_us);
+  if (stamp != BoxParamsStatus::Accepted) return stamp;
   if (!std::isfinite(fx_N) || !std::isfinite(fy_N)) {
     ++counters_.rejected_non_finite;
     store(t_us, 0.0, 0.0, false, head_on_face);  // a hole: windows over it are dropped
@@ -136,14 +144,8 @@ BoxParamsStatus BoxParamsEstimator::on_force(TimeUs t_us, double fx_N, double fy
 }
 
 BoxParamsStatus BoxParamsEstimator::on_no_force(TimeUs t_us, bool head_on_face) {
-  if (!valid_time(t_us)) {
-    ++counters_.rejected_non_finite;
-    return BoxParamsStatus::NonFinite;
-  }
-  if (count_ > 0 && t_us <= tick(0).t_us) {
-    ++counters_.rejected_out_of_order;
-    return BoxParamsStatus::OutOfOrder;
-  }
+  const BoxParamsStatus stamp = check_force_stamp(t_us);
+  if (stamp != BoxParamsStatus::Accepted) return stamp;
   ++counters_.unmeasured_force;
   store(t_us, 0.0, 0.0, false, head_on_face);
   return BoxParamsStatus::Unmeasured;

@@ -182,6 +182,7 @@ class BoxParamsEstimator {
   void store(TimeUs t_us, double fx, double fy, bool valid, bool contact);
   /// integral(F dt) over [t1, t2]; Updated, NoContact or NoForceHistory.
   BoxParamsStatus integrate(TimeUs t1, TimeUs t2, double& ix, double& iy) const;
+  BoxParamsStatus check_force_stamp(TimeUs t_us);
   /// The window from sample(age) to sample(0).
   BoxParamsStatus close_window(int age);
 

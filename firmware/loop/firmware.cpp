@@ -160,8 +160,8 @@ void Firmware<S1, S2>::safety() {
   in.path_done = push_.path_done;
   in.stop_requested = stop_requested_;
   supervisor_.update(in);
-  const bool fast = robot_.velocity_mps.head<2>().norm() > kHoldStandSpeed_mps;
-  if (supervisor_.entered()) apply_entry_actions(entry_actions(supervisor_.previous_mode(), supervisor_.mode(), fast));
+  if (supervisor_.entered()) apply_entry_actions(entry_actions(supervisor_.previous_mode(), supervisor_.mode(),
+                                                               robot_.velocity_mps.head<2>().norm() > kHoldStandSpeed_mps));
 }
 
 template <class S1, class S2>
