@@ -43,9 +43,11 @@ inline bool all_finite(const double* v, int n) {
   for (int i = 0; i < n; ++i) {
     std::uint64_t bits;
     std::memcpy(&bits, v + i, sizeof bits);
-    bad |= (((bits >> 52) & 0x7FFu) + 1u) >> 11;  // 1 exactly when the exponent is 0x7FF
+    // The exponent field plus one at its lowest bit carries into the top bit exactly when
+    // the field is all ones.
+    bad |= (bits & 0x7FF0000000000000u) + 0x0010000000000000u;
   }
-  return bad == 0;
+  return (bad >> 63) == 0;
 }
 
 template <class Derived>
@@ -136,6 +138,7 @@ class RiccatiIpm {
     double primal_scale = 0.0;    ///< largest |x|, |u|
     double dual_max = 0.0;        ///< largest |lambda|, z
     double ray_stationarity = 0.0;  ///< constraint part of stationarity (no cost terms)
+    double objective = 0.0;         ///< the cost at the iterate, from the gradients
   };
 
   // ---- sides: one-sided inequalities "value - lower >= 0" or "upper - value >= 0" ----
@@ -170,6 +173,12 @@ class RiccatiIpm {
                        std::index_sequence<Ms...>);
   void build_rhs(const Problem& p, Rhs mode, double sigma_mu);
   void back_substitute(const Problem& p);
+  template <int M>
+  void backward_step(const Problem& p, int k, VecX& pn);
+  template <int M>
+  void forward_step(const Problem& p, int k);
+  template <std::size_t... Ms>
+  void substitute_dispatch(const Problem& p, int k, VecX* pn, std::index_sequence<Ms...>);
   void side_directions(const Problem& p);
   double max_step(double fraction) const;
   double mu_after(double alpha) const;
@@ -344,7 +353,7 @@ bool RiccatiIpm<St>::iterate(const Problem& p, int max_steps) {
       QpResiduals& tol = result_.tolerances;
       tol.stationarity = St::kTolStationarity * (1.0 + meas_.gradient_scale);
       tol.primal = St::kTolPrimal * (1.0 + meas_.primal_scale);
-      tol.complementarity = St::kTolGap * (1.0 + std::fabs(objective(p))) / (n_active_ > 0 ? n_active_ : 1);
+      tol.complementarity = St::kTolGap * (1.0 + std::fabs(meas_.objective)) / (n_active_ > 0 ? n_active_ : 1);
       if (!cap_path_) {
         if (meas_.stationarity <= tol.stationarity && meas_.primal <= tol.primal && meas_.mu <= tol.complementarity) {
           return finish(p, QpStatus::Solved);
@@ -635,12 +644,16 @@ typename RiccatiIpm<St>::Measures RiccatiIpm<St>::evaluate(const Problem& p) {
     VecX gx;
     VecU gu = VecU::Zero();
     double v[kExtStore];
+    // The cost from its gradient: with gx = Q x + S u + q and gu = R u + S'x + r, the stage's
+    // 1/2 x'Qx + x'Su + 1/2 u'Ru + q'x + r'u is 1/2 (x'gx + u'gu + q'x + r'u).
     if (k < N) {
       St::cost_gradient(p, k, x_[k], u_[k], gx, gu);
       extended_rows(p, k, x_[k], u_[k], v);
+      m.objective += 0.5 * (x_[k].dot(gx) + u_[k].dot(gu) + St::q(p, k).dot(x_[k]) + St::r(p, k).dot(u_[k]));
     } else {
       St::cost_gradient_N(p, x_[N], gx);
       St::rows_N(p, x_[N], v);
+      m.objective += 0.5 * (x_[N].dot(gx) + St::q(p, N).dot(x_[N]));
     }
     // Constraint forces: y_j = z_upper - z_lower per extended row.
     double y[kExtStore];
@@ -771,19 +784,30 @@ bool RiccatiIpm<St>::factor_step(const Problem& p, int k, const MatXX& Pn, MatXX
   if constexpr (M > 0) {
     const auto& B = St::B(p, k);
     // Hessian of the stage in the free inputs (lower triangle is what the Cholesky reads).
+    // With every input free (M = nu, the free index is the input's own) the blocks are B's
+    // and the input Hessian's own, and P B is one generated product on B's pattern.
     Eigen::Matrix<double, M, M> Ruu;
     {
       MatUU Huu = MatUU::Zero();
       St::rows_hessian_uu(p, k, w, Huu);
       for (int a = 0; a < M; ++a) {
-        const int ia = free_[k][a];
-        for (int b = 0; b < M; ++b) Ruu(a, b) = Huu(ia, free_[k][b]);
+        const int ia = M == NU ? a : free_[k][a];
+        for (int b = 0; b < M; ++b) Ruu(a, b) = Huu(ia, M == NU ? b : free_[k][b]);
         Ruu(a, a) += w[NC + ia];
       }
       St::add_input_weight_free(p, k, free_[k], M, Ruu);
     }
     Eigen::Matrix<double, NX, M> PB;
-    if constexpr (St::kSparseB) {
+    if constexpr (M == NU) {
+      St::P_times_B(p, k, Pn, PB);
+      if constexpr (St::kSparseB) {
+        for (int a = 0; a < M; ++a) {
+          for (int b = 0; b <= a; ++b) Ruu(a, b) += b_col_dot(B, a, PB.col(b));
+        }
+      } else {
+        mul_tn_add_lower(B, PB, Ruu);
+      }
+    } else if constexpr (St::kSparseB) {
       for (int a = 0; a < M; ++a) {
         const int i = free_[k][a];
         PB.col(a).setZero();
@@ -939,44 +963,71 @@ void RiccatiIpm<St>::build_rhs(const Problem& p, Rhs mode, double sigma_mu) {
 }
 
 // Solves the LQ subproblem with the stored factors: backward for the affine terms, forward
-// for the step (x_0 is fixed, so dx_0 = 0).
+// for the step (x_0 is fixed, so dx_0 = 0). Each step runs with its free-input count m_k as a
+// compile-time constant (dispatched like the factorisation), so the triangular solves unroll.
 template <class St>
 void RiccatiIpm<St>::back_substitute(const Problem& p) {
-  // Backward: p_k = g~x_k + A'h - Y'v with h = P_{k+1} rdyn_k + p_{k+1}, v = L^{-1}(g~u + B'h).
   VecX pn = gx_[N];
-  for (int k = N - 1; k >= 0; --k) {
-    const VecX h = Pd_[k] + pn;
-    const auto& B = St::B(p, k);
-    const int m = m_[k];
-    VecU& v = v_[k];
-    for (int a = 0; a < m; ++a) {
-      const int i = free_[k][a];
-      double e = gu_[k](i) + b_col_dot(B, i, h);
-      for (int b = 0; b < a; ++b) e -= L_[k](a, b) * v(b);
-      v(a) = e * L_[k](a, a);  // the diagonal holds 1 / L(a, a)
-    }
-    if (k > 0) {
-      pn = gx_[k];
-      St::At_times_add(p, k, h, pn);
-      for (int a = 0; a < m; ++a) pn -= v(a) * Yt_[k].col(a);
-    }
-  }
-  // Forward: du = -L^{-T}(Y dx + v), dx_{k+1} = A dx + B du + rdyn.
+  for (int k = N - 1; k >= 0; --k) substitute_dispatch(p, k, &pn, typename St::FreeCounts{});
   dx_[0].setZero();
-  for (int k = 0; k < N; ++k) {
-    const int m = m_[k];
-    const auto& B = St::B(p, k);
-    double t[NU];
-    for (int a = 0; a < m; ++a) t[a] = Yt_[k].col(a).dot(dx_[k]) + v_[k](a);
-    for (int a = m - 1; a >= 0; --a) {
-      double e = -t[a];
-      for (int b = a + 1; b < m; ++b) e -= L_[k](b, a) * t[b];
-      t[a] = e * L_[k](a, a);
-    }
+  for (int k = 0; k < N; ++k) substitute_dispatch(p, k, nullptr, typename St::FreeCounts{});
+}
+
+// The backward step when `pn` is given (it holds p_{k+1} and becomes p_k), else the forward one.
+template <class St>
+template <std::size_t... Ms>
+EIGEN_ALWAYS_INLINE void RiccatiIpm<St>::substitute_dispatch(const Problem& p, int k, VecX* pn,
+                                                             std::index_sequence<Ms...>) {
+  const int m = m_[k];
+  static_cast<void>(((m == static_cast<int>(Ms)
+                          ? ((pn != nullptr ? backward_step<static_cast<int>(Ms)>(p, k, *pn)
+                                            : forward_step<static_cast<int>(Ms)>(p, k)),
+                             true)
+                          : false) ||
+                     ...));
+}
+
+// Backward: p_k = g~x_k + A'h - Y'v with h = P_{k+1} rdyn_k + p_{k+1}, v = L^{-1}(g~u + B'h).
+// With every input free (M = nu) the free index is the input's own.
+template <class St>
+template <int M>
+EIGEN_ALWAYS_INLINE void RiccatiIpm<St>::backward_step(const Problem& p, int k, VecX& pn) {
+  const VecX h = Pd_[k] + pn;
+  const auto& B = St::B(p, k);
+  VecU& v = v_[k];
+  for (int a = 0; a < M; ++a) {
+    const int i = M == NU ? a : free_[k][a];
+    double e = gu_[k](i) + b_col_dot(B, i, h);
+    for (int b = 0; b < a; ++b) e -= L_[k](a, b) * v(b);
+    v(a) = e * L_[k](a, a);  // the diagonal holds 1 / L(a, a)
+  }
+  if (k > 0) {
+    pn = gx_[k];
+    St::At_times_add(p, k, h, pn);
+    if constexpr (M > 0) pn.noalias() -= Yt_[k].template leftCols<M>().lazyProduct(v.template head<M>());
+  }
+}
+
+// Forward: du = -L^{-T}(Y dx + v), dx_{k+1} = A dx + B du + rdyn.
+template <class St>
+template <int M>
+EIGEN_ALWAYS_INLINE void RiccatiIpm<St>::forward_step(const Problem& p, int k) {
+  const auto& B = St::B(p, k);
+  double t[M > 0 ? M : 1];
+  for (int a = 0; a < M; ++a) t[a] = Yt_[k].col(a).dot(dx_[k]) + v_[k](a);
+  for (int a = M - 1; a >= 0; --a) {
+    double e = -t[a];
+    for (int b = a + 1; b < M; ++b) e -= L_[k](b, a) * t[b];
+    t[a] = e * L_[k](a, a);
+  }
+  dx_[k + 1] = rdyn_[k];
+  St::A_times_add(p, k, dx_[k], dx_[k + 1]);
+  if constexpr (M == NU) {
+    for (int a = 0; a < M; ++a) du_[k](a) = t[a];
+    for (int a = 0; a < M; ++a) b_col_axpy(B, a, t[a], dx_[k + 1]);
+  } else {
     du_[k].setZero();
-    dx_[k + 1] = rdyn_[k];
-    St::A_times_add(p, k, dx_[k], dx_[k + 1]);
-    for (int a = 0; a < m; ++a) {
+    for (int a = 0; a < M; ++a) {
       const int i = free_[k][a];
       du_[k](i) = t[a];
       b_col_axpy(B, i, t[a], dx_[k + 1]);
