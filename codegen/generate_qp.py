@@ -578,25 +578,6 @@ def sum_terms(terms):
     return " + ".join(terms) if terms else "0.0"
 
 
-def p_times_matrix(out, name, typ, expr, cols):
-    """Emits P_times_<name>: out = P M for the stage's A or B (`expr`), as scaled columns of P
-    summed over each column's declared rows (`cols`, one list per column), or dense (None)."""
-    letter = name.lower()
-    out.append("  /// out = P %s, each column on its declared rows." % name)
-    out.append("  template <class MP, class MO>")
-    out.append("  static void P_times_%s(const Problem& p, int k, const MP& P, MO& out) {" % name)
-    if cols is not None:
-        out.append("    const %s& %s = %s;" % (typ, letter, expr))
-        for c, rws in enumerate(cols):
-            if rws:
-                out.append("    out.col(%d) = %s;" % (c, " + ".join("P.col(%d) * %s(%d, %d)" % (r, letter, r, c) for r in rws)))
-            else:
-                out.append("    out.col(%d).setZero();" % c)
-    else:
-        out.append("    core::mul_nn(P, %s, out);" % expr)
-    out.append("  }")
-
-
 def kernels_dynamics(st):
     """Products with A_k and B_k: straight-line code on the declared patterns, or dense."""
     out = []
@@ -655,7 +636,19 @@ def kernels_dynamics(st):
         out.append("    y.noalias() += %s.transpose().lazyProduct(v);" % A)
     out.append("  }")
     # out = P A (columns of P scaled and summed: vectorised)
-    p_times_matrix(out, "A", "MatXX", A, st.A_cols() if sparse_a else None)
+    out.append("  /// out = P A.")
+    out.append("  template <class MP, class MO>")
+    out.append("  static void P_times_A(const Problem& p, int k, const MP& P, MO& out) {")
+    if sparse_a:
+        out.append("    const MatXX& a = %s;" % A)
+        for c, rws in enumerate(st.A_cols()):
+            if rws:
+                out.append("    out.col(%d) = %s;" % (c, " + ".join("P.col(%d) * a(%d, %d)" % (r, r, c) for r in rws)))
+            else:
+                out.append("    out.col(%d).setZero();" % c)
+    else:
+        out.append("    core::mul_nn(P, %s, out);" % A)
+    out.append("  }")
     # C += A'M where A'M is known to be symmetric (M = P A): the lower triangle is what counts.
     out.append("  /// Lower triangle of C + A'M, for M = P A with P symmetric (A'M symmetric). A sparse")
     out.append("  /// A computes it as C + (A'M)' = C + M'A by scaled columns of M', lower parts only.")
@@ -691,8 +684,6 @@ def kernels_dynamics(st):
     else:
         out.append("    core::mul_tn(%s, M, out);" % A)
     out.append("  }")
-    # out = P B with every column of B (the step where all inputs are free)
-    p_times_matrix(out, "B", "MatXU", "B(p, k)", b_cols if sparse_b else None)
     # y += B u
     out.append("  static void B_times_add(const Problem& p, int k, const VecU& u, VecX& y) {")
     if sparse_b:

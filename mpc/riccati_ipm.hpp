@@ -784,30 +784,19 @@ bool RiccatiIpm<St>::factor_step(const Problem& p, int k, const MatXX& Pn, MatXX
   if constexpr (M > 0) {
     const auto& B = St::B(p, k);
     // Hessian of the stage in the free inputs (lower triangle is what the Cholesky reads).
-    // With every input free (M = nu, the free index is the input's own) the blocks are B's
-    // and the input Hessian's own, and P B is one generated product on B's pattern.
     Eigen::Matrix<double, M, M> Ruu;
     {
       MatUU Huu = MatUU::Zero();
       St::rows_hessian_uu(p, k, w, Huu);
       for (int a = 0; a < M; ++a) {
-        const int ia = M == NU ? a : free_[k][a];
-        for (int b = 0; b < M; ++b) Ruu(a, b) = Huu(ia, M == NU ? b : free_[k][b]);
+        const int ia = free_[k][a];
+        for (int b = 0; b < M; ++b) Ruu(a, b) = Huu(ia, free_[k][b]);
         Ruu(a, a) += w[NC + ia];
       }
       St::add_input_weight_free(p, k, free_[k], M, Ruu);
     }
     Eigen::Matrix<double, NX, M> PB;
-    if constexpr (M == NU) {
-      St::P_times_B(p, k, Pn, PB);
-      if constexpr (St::kSparseB) {
-        for (int a = 0; a < M; ++a) {
-          for (int b = 0; b <= a; ++b) Ruu(a, b) += b_col_dot(B, a, PB.col(b));
-        }
-      } else {
-        mul_tn_add_lower(B, PB, Ruu);
-      }
-    } else if constexpr (St::kSparseB) {
+    if constexpr (St::kSparseB) {
       for (int a = 0; a < M; ++a) {
         const int i = free_[k][a];
         PB.col(a).setZero();

@@ -47,10 +47,10 @@ void BoxLearning::on_tick(std::uint32_t tick, hal::TimeUs now_us, bool pushing, 
     stance_mask_ = stance;
     stance_changed_tick_ = tick;
   }
-  bool valid = false;
-  const Eigen::Vector2d f = push_force_on_box(joints, gait, robot, robot_mass_kg, valid);
+  // Held for settle_ticks after a stance change: the balance is only computed when it is taken.
   if (!(tick - stance_changed_tick_ < params_.settle_ticks && force_valid_)) {
-    force_N_ = f;
+    bool valid = false;
+    force_N_ = push_force_on_box(joints, gait, robot, robot_mass_kg, valid);
     force_valid_ = valid;
   }
   // The model is the box's translation: a push near the face's edge spins the box (on a
