@@ -15,6 +15,7 @@ bool BoxLearning::configure(const BoxLearningParams& p, const control::BoxParams
   e.prior_mu = told.mu;
   e.prior_mass_sigma_kg = p.prior_rel_sigma * told.mass_kg;
   e.prior_mu_sigma = p.prior_rel_sigma * told.mu;
+  e.min_excitation_N = p.min_excitation_N;
   // The central difference's noise (BoxVelocityDifference), 10 ms between mocap samples.
   const double span_s = estimation::kBoxVelocitySpan * 0.01;
   e.velocity_sigma_mps = std::max(e.velocity_sigma_mps, std::sqrt(2.0) * mocap_pos_sigma_m / span_s);

@@ -26,9 +26,17 @@ struct BoxLearningParams {
   /// the box turns no faster than this (the estimator's model has no rotation).
   double max_offset = 0.6;
   double max_yaw_rate_radps = 0.5;
-  /// The trunk's force balance is held this many ticks after a stance change: the motors'
-  /// torques (one tick old) and the stance set disagree there by tens of newtons.
-  std::uint32_t settle_ticks = 8;
+  /// A mass update needs a window whose mean push lies this far from the pushes' running
+  /// average (it overrides estimator.min_excitation_N). It has to clear the force balance's
+  /// own error: on legs with mass (the multibody plant) a window's mean errs by about 0.7 N
+  /// (one standard deviation), and a lower threshold reads that error as "the velocity does
+  /// not follow the push", i.e. as a heavy box (docs/model-notes.md).
+  double min_excitation_N = 3.0;
+  /// The force balance is held this many ticks after a stance change (0: never held). A hold
+  /// helps only a plant with massless legs, where a foot the gait has put in stance but still
+  /// in the air gives torques that reach nothing; on legs with mass those torques move the
+  /// leg and the trunk takes the reaction, which a hold drops (docs/model-notes.md).
+  std::uint32_t settle_ticks = 0;
 };
 
 class BoxLearning {

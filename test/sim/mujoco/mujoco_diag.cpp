@@ -3,7 +3,8 @@
 //   mujoco_diag SCENARIO CONTROLLER MU [--upright] [--ellipsoid] [--pads N] [--head-tc S] [--foot-tc S]
 //               [--box-tc S] [--pyramidal] [--impratio R] [--noslip N] [--step-us U]
 //               [--box-height M] [--head-mu MU] [--srbd] [--model FILE] [--log FILE.csv]
-//               [--no-yaw-friction] [--no-box-estimation]
+//               [--no-yaw-friction] [--no-box-estimation] [--box-mass KG]
+//               [--assumed-box-mass KG] [--assumed-mu MU]
 // --no-yaw-friction: stage 1 without the ground's friction torque on the turning box (the
 // model before issue #11's fix); --no-box-estimation: stage 1 with the box as told.
 // --srbd runs the SRBD plant instead (same scenario, for the side-by-side line).
@@ -49,6 +50,9 @@ int main(int argc, char** argv) {
     else if (a == "--srbd") srbd = true;
     else if (a == "--no-yaw-friction") yaw_friction = false;
     else if (a == "--no-box-estimation") spec.box_estimation = false;
+    else if (a == "--box-mass") spec.box_mass_kg = next();
+    else if (a == "--assumed-box-mass") spec.assumed_box_mass_kg = next();
+    else if (a == "--assumed-mu") spec.assumed_box_mu = next();
     else if (a == "--model" && i + 1 < argc) s.model_file = argv[++i];
     else if (a == "--log" && i + 1 < argc) out = argv[++i];
     else {
