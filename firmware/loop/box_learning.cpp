@@ -15,7 +15,6 @@ bool BoxLearning::configure(const BoxLearningParams& p, const control::BoxParams
   e.prior_mu = told.mu;
   e.prior_mass_sigma_kg = p.prior_rel_sigma * told.mass_kg;
   e.prior_mu_sigma = p.prior_rel_sigma * told.mu;
-  e.min_excitation_N = p.min_excitation_N;
   // The central difference's noise (BoxVelocityDifference), 10 ms between mocap samples.
   const double span_s = estimation::kBoxVelocitySpan * 0.01;
   e.velocity_sigma_mps = std::max(e.velocity_sigma_mps, std::sqrt(2.0) * mocap_pos_sigma_m / span_s);
@@ -23,9 +22,6 @@ bool BoxLearning::configure(const BoxLearningParams& p, const control::BoxParams
   params_ = p;
   velocity_.reset();
   force_N_ = Eigen::Vector2d::Zero();
-  force_valid_ = false;
-  stance_mask_ = 0;
-  stance_changed_tick_ = 0;
   return true;
 }
 
@@ -38,28 +34,20 @@ void BoxLearning::on_box_sample(const hal::MocapPose& pose, bool jumped) {
   }
 }
 
-void BoxLearning::on_tick(std::uint32_t tick, hal::TimeUs now_us, bool pushing, const hal::MotorStates& joints,
+void BoxLearning::on_tick(hal::TimeUs now_us, bool pushing, const hal::MotorStates& joints,
                           const control::GaitScheduler& gait, const estimation::RobotEstimate& robot,
                           const estimation::BoxEstimate& box, const control::HeadOnFace& head, double d_max_m,
                           double robot_mass_kg) {
-  std::uint8_t stance = 0;
-  for (int leg = 0; leg < hal::kNumLegs; ++leg) stance |= gait.in_stance(leg) ? (1u << leg) : 0u;
-  if (stance != stance_mask_) {
-    stance_mask_ = stance;
-    stance_changed_tick_ = tick;
-  }
-  // Held for settle_ticks after a stance change: the balance is only computed when it is taken.
-  if (!(tick - stance_changed_tick_ < params_.settle_ticks && force_valid_)) {
-    bool valid = false;
-    force_N_ = push_force_on_box(joints, gait, robot, robot_mass_kg, valid);
-    force_valid_ = valid;
-  }
+  // Not held across stance changes: on legs with mass the torques of a leg the gait has just
+  // put in stance move that leg, and the trunk takes the reaction (docs/model-notes.md).
+  bool valid = false;
+  force_N_ = push_force_on_box(joints, gait, robot, robot_mass_kg, valid);
   // The model is the box's translation: a push near the face's edge spins the box (on a
   // recovery after a yank, 0.8 rad/s at the edge read as a 38 kg box for a 4.5 kg one).
   const bool central = head.known && std::fabs(head.across_m) <= params_.max_offset * d_max_m;
   const bool slow_turn = std::fabs(box.yaw_rate_radps) <= params_.max_yaw_rate_radps;
   const bool fits = pushing && head.on_face && central && slow_turn;
-  if (force_valid_) {
+  if (valid) {
     estimator_.on_force(now_us, force_N_.x(), force_N_.y(), fits);
   } else {
     estimator_.on_no_force(now_us, fits);  // a hole: no window reaches across it

@@ -18,25 +18,27 @@
 
 namespace locopush::loop {
 
+/// The estimator's parameters for data from the trunk's force balance: a mass update needs a
+/// window whose mean push lies 3 N from the pushes' running average (the estimator's own
+/// default is 0.5 N). That clears the balance's own error: on legs with mass (the multibody
+/// plant) a window's mean errs by about 0.7 N (one standard deviation), and a lower threshold
+/// reads that error as "the velocity does not follow the push", i.e. as a heavy box
+/// (docs/model-notes.md).
+inline estimation::BoxParamsEstimatorParams balance_estimator_params() {
+  estimation::BoxParamsEstimatorParams p;
+  p.min_excitation_N = 3.0;
+  return p;
+}
+
 struct BoxLearningParams {
-  estimation::BoxParamsEstimatorParams estimator{};  ///< its prior is set from the told box
+  /// Its prior is set from the told box.
+  estimation::BoxParamsEstimatorParams estimator = balance_estimator_params();
   /// Prior standard deviations relative to the told mass and mu.
   double prior_rel_sigma = 0.5;
   /// Data count only from pushes within this fraction of d_max of the face's centre and while
   /// the box turns no faster than this (the estimator's model has no rotation).
   double max_offset = 0.6;
   double max_yaw_rate_radps = 0.5;
-  /// A mass update needs a window whose mean push lies this far from the pushes' running
-  /// average (it overrides estimator.min_excitation_N). It has to clear the force balance's
-  /// own error: on legs with mass (the multibody plant) a window's mean errs by about 0.7 N
-  /// (one standard deviation), and a lower threshold reads that error as "the velocity does
-  /// not follow the push", i.e. as a heavy box (docs/model-notes.md).
-  double min_excitation_N = 3.0;
-  /// The force balance is held this many ticks after a stance change (0: never held). A hold
-  /// helps only a plant with massless legs, where a foot the gait has put in stance but still
-  /// in the air gives torques that reach nothing; on legs with mass those torques move the
-  /// leg and the trunk takes the reaction, which a hold drops (docs/model-notes.md).
-  std::uint32_t settle_ticks = 0;
 };
 
 class BoxLearning {
@@ -49,7 +51,7 @@ class BoxLearning {
   void on_box_sample(const hal::MocapPose& pose, bool jumped);
   /// Every tick, after the estimates: the force on the box from the trunk's balance, fed to the
   /// estimator as data while `pushing` and the push fits its model.
-  void on_tick(std::uint32_t tick, hal::TimeUs now_us, bool pushing, const hal::MotorStates& joints,
+  void on_tick(hal::TimeUs now_us, bool pushing, const hal::MotorStates& joints,
                const control::GaitScheduler& gait, const estimation::RobotEstimate& robot,
                const estimation::BoxEstimate& box, const control::HeadOnFace& head, double d_max_m,
                double robot_mass_kg);
@@ -64,9 +66,6 @@ class BoxLearning {
   estimation::BoxParamsEstimator estimator_{};
   estimation::BoxVelocityDifference velocity_{};
   Eigen::Vector2d force_N_ = Eigen::Vector2d::Zero();
-  bool force_valid_ = false;  ///< force_N_ is a measured value (to hold)
-  std::uint8_t stance_mask_ = 0;
-  std::uint32_t stance_changed_tick_ = 0;
 };
 
 /// The horizontal force the robot applies to the box now [N, world], from the trunk's force

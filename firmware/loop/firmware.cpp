@@ -125,7 +125,7 @@ void Firmware<S1, S2>::estimate() {
   gait_.advance(kTick_s);
   tilt_rad_ = std::acos(std::clamp(robot_.R_world_body(2, 2), -1.0, 1.0));
   push_ = mpc_.observe(now_us_, supervisor_.mode(), robot_, box_, tilt_rad_);
-  box_learning_.on_tick(tick_, now_us_, supervisor_.mode() == Mode::Push, joints_, gait_, robot_, box_, push_.head,
+  box_learning_.on_tick(now_us_, supervisor_.mode() == Mode::Push, joints_, gait_, robot_, box_, push_.head,
                         mpc_.pushed_box().d_max_m(), config_.robot.mass_kg);
 }
 

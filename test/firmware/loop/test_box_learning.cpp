@@ -52,7 +52,7 @@ TEST_GROUP(BoxLearning) {
         pose.position[0] = 0.2 * static_cast<double>(pose.sample_time_us) * 1e-6;
         learning.on_box_sample(pose, false);
       }
-      learning.on_tick(tick, now, true, joints, gait, robot, box, head, told.d_max_m(), 12.0);
+      learning.on_tick(now, true, joints, gait, robot, box, head, told.d_max_m(), 12.0);
     }
   }
 };
