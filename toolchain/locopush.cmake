@@ -54,7 +54,10 @@ function(locopush_add_test)
   endif()
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} locopush_test_main)
-  target_compile_options(${T_NAME} PRIVATE -Wall -Wextra)
+  # A test's own sources are not its hot path (the code under test is in the libraries, built
+  # at the preset's level): at -O1 in Release builds a clean host workflow took 209 s instead
+  # of 223 s, and no test of the host suite got slower (22 December, the idle 2-core VM).
+  target_compile_options(${T_NAME} PRIVATE -Wall -Wextra $<$<CONFIG:Release>:-O1>)
   add_test(NAME ${T_NAME} COMMAND ${T_NAME} ${T_ARGS})
   set_tests_properties(${T_NAME} PROPERTIES LABELS "${T_LABELS}")
   if("unit" IN_LIST T_LABELS)

@@ -8,7 +8,9 @@ add_library(locopush_qp_reference STATIC
   ocp_text.cpp)
 target_include_directories(locopush_qp_reference PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(locopush_qp_reference PUBLIC Eigen3::Eigen)
-target_compile_options(locopush_qp_reference PRIVATE -Wall -Wextra -Wshadow)
+# In Release builds -O1: the suites' reference solves take as long as at -O3 (test_stage2_qp
+# 8.5 s either way), and reference_qp.cpp compiles in 12 s and 0.9 GB instead of 16 s and 1.0 GB.
+target_compile_options(locopush_qp_reference PRIVATE -Wall -Wextra -Wshadow $<$<CONFIG:Release>:-O1>)
 
 locopush_add_test(NAME test_qp_reference
   SOURCES test_reference_qp.cpp

@@ -13,13 +13,18 @@ set_source_files_properties(app_paths.cpp PROPERTIES
 # The programs, in build/<preset>/bin with their plot scripts beside them. They link the heap
 # counter's --wrap (through locopush_scenarios) and its operator new, as the tests do, so
 # metrics.json's heap_allocs_after_init counts every heap call of the tick loop.
+# The sweep's sampling, plan and collection, compiled once for locopush_sweep and its test.
+add_library(locopush_sweep_core STATIC sweep.cpp)
+target_link_libraries(locopush_sweep_core PUBLIC locopush_scenarios)
+target_compile_options(locopush_sweep_core PRIVATE -Wall -Wextra -Wshadow)
+
 foreach(prog locopush_sim locopush_compare locopush_sweep)
   add_executable(${prog} ${prog}.cpp $<TARGET_OBJECTS:locopush_alloc_counter_new>)
   target_link_libraries(${prog} PRIVATE locopush_scenarios)
   target_compile_options(${prog} PRIVATE -Wall -Wextra -Wshadow)
   set_target_properties(${prog} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 endforeach()
-target_sources(locopush_sweep PRIVATE sweep.cpp)
+target_link_libraries(locopush_sweep PRIVATE locopush_sweep_core)
 foreach(script plot_run.py plot_compare.py animate_run.py plot_sweep.py)
   configure_file(${script} ${CMAKE_BINARY_DIR}/bin/${script} COPYONLY)
 endforeach()
@@ -27,7 +32,7 @@ endforeach()
 locopush_add_test(NAME test_sim_files SOURCES test_sim_files.cpp LIBS locopush_scenarios)
 locopush_add_test(NAME test_sim_metrics SOURCES test_sim_metrics.cpp LIBS locopush_scenarios)
 # locopush_sweep's sampling and plan (host only: label tool, not unit).
-locopush_add_test(NAME test_sweep SOURCES test_sweep.cpp sweep.cpp LIBS locopush_scenarios LABELS tool)
+locopush_add_test(NAME test_sweep SOURCES test_sweep.cpp LIBS locopush_sweep_core LABELS tool)
 
 # The programs themselves: a short run writes complete files; bad input exits 2 naming the line.
 find_program(LOCOPUSH_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
