@@ -121,6 +121,9 @@ def check_spec(spec):
                 "certificate_tolerance"):
         require(key in solver, "solver misses '%s'" % key)
     require(1 <= solver["max_iterations"] <= 1000, "max_iterations in 1..1000")
+    restart = solver.get("warm_restart_iterations", 0)
+    require(isinstance(restart, int) and 0 <= restart < solver["max_iterations"],
+            "warm_restart_iterations: 0 (never) or an iteration count below max_iterations")
 
 
 # ----------------------------------------------------------------------------------------
@@ -828,6 +831,7 @@ def render(st, template_dir):
                    "using MatCNX = Eigen::Matrix<double, nc_N, nx>;") if st.ncN > 0 else "",
         "problem_members": problem_struct(st),
         "max_iterations": str(solver["max_iterations"]),
+        "warm_restart_iterations": str(solver.get("warm_restart_iterations", 0)),
         "tol_stationarity": number(solver["tol_stationarity"]),
         "tol_primal": number(solver["tol_primal"]),
         "tol_gap": number(solver["tol_gap"]),

@@ -126,6 +126,9 @@ class RiccatiIpm {
   void set_cap_path(bool on) { cap_path_ = on; }
   bool cap_path() const { return cap_path_; }
   static constexpr double kCapPathMuFloor = 1e-6;
+  /// A warm-started solve that still has more than this fraction of its starting mean
+  /// complementarity after St::kWarmRestartIterations iterations restarts cold.
+  static constexpr double kWarmRestartProgress = 0.1;
 
  private:
   enum class Rhs : std::uint8_t { Affine, Corrector };
@@ -249,6 +252,7 @@ class RiccatiIpm {
   bool in_progress_ = false;
   bool evaluated_ = false;  ///< meas_ holds the residuals of the current iterate
   bool cap_path_ = false;
+  bool warm_started_ = false;  ///< the solve in progress started warm and has not restarted
   bool finish(const Problem& p, QpStatus status);
 
   // ---- structure of this solve ----
@@ -317,6 +321,7 @@ bool RiccatiIpm<St>::begin(const Problem& p, const QpOptions& options) {
   } else {
     start_cold(p);
   }
+  warm_started_ = warm;
   cap_ = options.max_iterations;
   if (cap_ > St::kMaxIterations) cap_ = St::kMaxIterations;
   if (cap_ < 0) cap_ = 0;
@@ -364,6 +369,19 @@ bool RiccatiIpm<St>::iterate(const Problem& p, int max_steps) {
       }
       if (it_ >= cap_) {
         return finish(p, infeasibility_certificate(p, meas_) ? QpStatus::PrimalInfeasible : QpStatus::IterationCap);
+      }
+      // A warm start can stall: a step's input jumps between its two bounds on every
+      // iteration, both multipliers large, and the mean complementarity stays put while the
+      // other residuals are met (docs/solver.md, "Warm restart"). Past the spec's count, a
+      // solve whose mean complementarity has not fallen to kWarmRestartProgress of its start
+      // restarts cold, once, its iterations still counted against the same cap. Not on the
+      // cap path, whose every iteration must be a plain one.
+      if (warm_started_ && !cap_path_ && St::kWarmRestartIterations > 0 && it_ >= St::kWarmRestartIterations &&
+          meas_.mu > kWarmRestartProgress * mu_start_) {
+        warm_started_ = false;
+        start_cold(p);
+        evaluated_ = false;
+        continue;  // at most once per solve: warm_started_ stays false until the next begin()
       }
     }
     if (steps >= max_steps) return false;

@@ -25,7 +25,8 @@ if(TARGET locopush_qp_reference)
       SOURCES ${name}.cpp
       LIBS locopush_mpc locopush_qp_general locopush_qp_reference)
     target_compile_definitions(${name} PRIVATE LOCOPUSH_QP_RANDOM_COUNT=${qp_random_count}
-                                               LOCOPUSH_QP_SEQUENCE_LENGTH=${qp_sequence_length})
+                                               LOCOPUSH_QP_SEQUENCE_LENGTH=${qp_sequence_length}
+                                               LOCOPUSH_QP_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
   endforeach()
 endif()
 

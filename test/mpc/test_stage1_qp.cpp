@@ -6,6 +6,9 @@
 
 #include <CppUTest/TestHarness.h>
 
+#include "test/mpc/reference/ocp_text.hpp"
+
+#include <fstream>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -22,6 +25,14 @@ namespace {
 
 t::OcpProblem stage1_problem(int i) {
   return t::random_stage1(10000 + static_cast<std::uint64_t>(i), static_cast<t::Stage1Variant>(i % 3));
+}
+
+t::OcpProblem read_instance(const char* name) {
+  std::ifstream in(std::string(LOCOPUSH_QP_DATA_DIR) + "/" + name);
+  t::OcpProblem o;
+  std::string error;
+  if (!t::read_ocp_text(in, o, nullptr, nullptr, &error)) FAIL(("cannot read " + std::string(name) + ": " + error).c_str());
+  return o;
 }
 
 }  // namespace
@@ -202,4 +213,30 @@ TEST(Stage1Qp, ASolveInSlicesTakesTheSameStepsAsOneSolve) {
     LONGS_EQUAL(whole.iterations, sliced->result().iterations);
     for (int k = 0; k < s1::N; ++k) CHECK_TRUE(sliced->input(k) == ws->input(k));
   }
+}
+
+// Two successive closed-loop problems (docs/solver.md, "Warm restart"): a 5.5 kg box at mu 0.69
+// on a random path, told 5 kg and 0.5. Warm-started from the first one's solution with the
+// firmware's shift, the second stalls: the last step's contact offset jumps between its bounds
+// on every iteration and the mean complementarity stays near 1e-2, so the solve used to end at
+// the iteration cap (x86-64; on another target the same data may well not stall at all). The
+// restart turns it into a cold solve, which reaches the reference's optimum.
+TEST(Stage1Qp, AWarmStartThatStallsRestartsColdAndReachesTheOptimum) {
+  const t::OcpProblem first = read_instance("stage1_stalling_warm_start_prev.txt");
+  const t::OcpProblem second = read_instance("stage1_stalling_warm_start_next.txt");
+  CHECK_TRUE(t::to_stage1(first, *problem));
+  QpOptions cold;
+  cold.warm_start = WarmStart::Cold;
+  CHECK_EQUAL(int(QpStatus::Solved), int(s1::solve(*problem, *ws, cold).status));
+  CHECK_TRUE(t::to_stage1(second, *problem));
+  QpOptions warm;
+  warm.warm_start = WarmStart::Warm;
+  warm.shift_steps = 0.003 / 0.03;  // the firmware's solve period over the prediction step
+  const QpResult r = s1::solve(*problem, *ws, warm);
+  CHECK_EQUAL(int(QpStatus::Solved), int(r.status));
+  CHECK_TRUE(r.iterations <= s1::Structure::kMaxIterations);
+  const t::ReferenceResult ref = t::solve_reference(second);
+  CHECK_TRUE(ref.status == t::RefStatus::Solved);
+  const double scale = std::max(1.0, std::fabs(ref.objective));
+  CHECK_TRUE(std::fabs(r.objective - ref.objective) <= t::kObjectiveTolerance * scale);
 }
