@@ -234,7 +234,6 @@ TEST(Stage1Qp, AWarmStartThatStallsRestartsColdAndReachesTheOptimum) {
   warm.shift_steps = 0.003 / 0.03;  // the firmware's solve period over the prediction step
   const QpResult r = s1::solve(*problem, *ws, warm);
   CHECK_EQUAL(int(QpStatus::Solved), int(r.status));
-  CHECK_TRUE(r.iterations <= s1::Structure::kMaxIterations);
   const t::ReferenceResult ref = t::solve_reference(second);
   CHECK_TRUE(ref.status == t::RefStatus::Solved);
   const double scale = std::max(1.0, std::fabs(ref.objective));

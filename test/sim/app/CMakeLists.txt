@@ -10,14 +10,14 @@ endif()
 set_source_files_properties(app_paths.cpp PROPERTIES
   COMPILE_DEFINITIONS "LOCOPUSH_APP_SOURCE_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}\"")
 
-# The programs, in build/<preset>/bin with their plot scripts beside them. They link the heap
-# counter's --wrap (through locopush_scenarios) and its operator new, as the tests do, so
-# metrics.json's heap_allocs_after_init counts every heap call of the tick loop.
 # The sweep's sampling, plan and collection, compiled once for locopush_sweep and its test.
 add_library(locopush_sweep_core STATIC sweep.cpp)
 target_link_libraries(locopush_sweep_core PUBLIC locopush_scenarios)
 target_compile_options(locopush_sweep_core PRIVATE -Wall -Wextra -Wshadow)
 
+# The programs, in build/<preset>/bin with their plot scripts beside them. They link the heap
+# counter's --wrap (through locopush_scenarios) and its operator new, as the tests do, so
+# metrics.json's heap_allocs_after_init counts every heap call of the tick loop.
 foreach(prog locopush_sim locopush_compare locopush_sweep)
   add_executable(${prog} ${prog}.cpp $<TARGET_OBJECTS:locopush_alloc_counter_new>)
   target_link_libraries(${prog} PRIVATE locopush_scenarios)
