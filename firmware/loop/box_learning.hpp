@@ -30,6 +30,27 @@ inline estimation::BoxParamsEstimatorParams balance_estimator_params() {
   return p;
 }
 
+/// The robot the trunk's force balance assumes. Its horizontal momentum is all of its mass
+/// moving with the trunk (over a window the legs' motion relative to the trunk averages out),
+/// and a stance foot's force comes from its motors' torques less what the leg's own links and
+/// its joints' dry friction take. The SRBD plant's legs are massless and frictionless and its
+/// robot weighs the SRBD's 12 kg: `massless_legs()`, the default, is that robot. The A1's legs
+/// are 1.9 kg each (`a1()`).
+struct BalanceModel {
+  /// The whole robot's mass [kg]; 0 takes the SRBD's (RobotParams::mass_kg, legs lumped in).
+  double robot_mass_kg = 0.0;
+  /// Subtract the generalised gravity of the leg's links (model::leg_gravity_torque).
+  bool leg_links_have_mass = false;
+  /// Each joint's dry friction [N m], against its measured rate; saturates from
+  /// friction_rate_radps up (a joint at rest holds anything within the friction: the torque
+  /// then counts in full).
+  double joint_friction_Nm = 0.0;
+  double friction_rate_radps = 0.1;
+
+  static BalanceModel massless_legs() { return {}; }
+  static BalanceModel a1() { return {model::a1::kTotalMass_kg, true, model::a1::kJointFriction_Nm, 0.1}; }
+};
+
 struct BoxLearningParams {
   /// Its prior is set from the told box.
   estimation::BoxParamsEstimatorParams estimator = balance_estimator_params();
@@ -39,12 +60,14 @@ struct BoxLearningParams {
   /// the box turns no faster than this (the estimator's model has no rotation).
   double max_offset = 0.6;
   double max_yaw_rate_radps = 0.5;
+  BalanceModel balance = BalanceModel::massless_legs();
 };
 
 class BoxLearning {
  public:
   /// The told box is the prior; `mocap_pos_sigma_m` sets the velocity noise the estimator
-  /// expects. False when the estimator refuses the parameters.
+  /// expects. False when the estimator refuses the parameters, or the balance's are not
+  /// finite and positive (a mass or friction below 0, a friction rate of 0).
   bool configure(const BoxLearningParams& p, const control::BoxParams& told, double mocap_pos_sigma_m);
 
   /// Every accepted box mocap sample (`jumped`: the box filter restarted on it).
@@ -71,11 +94,14 @@ class BoxLearning {
 /// The horizontal force the robot applies to the box now [N, world], from the trunk's force
 /// balance: m a = sum of the ground forces + the box's force on the head (horizontal: gravity
 /// has none), so the head pushes the box with sum(f) - m a. The ground forces are measured:
-/// each stance foot's from its motors' reported torques, f = -J^-T tau (the legs' own inertia
-/// neglected, as the SRBD does); a is the IMU's (gravity removed), m the SRBD mass. The sum
-/// includes the head's tangential friction on the face. Zero when a stance leg's Jacobian is
-/// singular or a reading is not finite (the estimator then rejects the tick).
+/// each stance foot's from its motors' reported torques, f = -J^-T (tau + Q_g - tau_f), Q_g the
+/// leg's generalised gravity and tau_f its joints' friction when the model has them (the legs'
+/// inertia is neglected); a is the IMU's (gravity removed), m the model's robot mass
+/// (`srbd_mass_kg` when it gives none). The sum includes the head's tangential friction on the
+/// face. Zero when a stance leg's Jacobian is singular or a reading is not finite (the
+/// estimator then rejects the tick).
 Eigen::Vector2d push_force_on_box(const hal::MotorStates& joints, const control::GaitScheduler& gait,
-                                  const estimation::RobotEstimate& robot, double robot_mass_kg, bool& valid);
+                                  const estimation::RobotEstimate& robot, const BalanceModel& model,
+                                  double srbd_mass_kg, bool& valid);
 
 }  // namespace locopush::loop

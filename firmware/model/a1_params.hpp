@@ -104,6 +104,23 @@ inline constexpr double kLegMass_kg = kHipMass_kg + kThighMass_kg + kCalfMass_kg
 /// Sum of the links (13.74 kg): what the feet carry when the robot stands.
 inline constexpr double kTotalMass_kg = kTrunkMass_kg + kNumLegs * kLegMass_kg;
 
+/// A link's centre of mass in its own joint's frame [m], as the URDF gives it for the front
+/// right leg (FR_*). The other legs mirror it: the hip link's x with fore_sign (x_l =
+/// fore_sign(l) * x_FR), the hip's and the thigh's y with the side (y_l = -side_sign(l) * y_FR).
+/// Frames: the hip link's at the hip joint, the thigh's at the thigh joint (kAbductionOffset_m
+/// out along the hip's y), the calf's at the knee (kThighLength_m down the thigh); the foot
+/// (a point mass) sits kCalfLength_m down the calf.
+struct LinkCom {
+  double x_m, y_m, z_m;
+};
+inline constexpr LinkCom kHipCom_FR = {-0.003311, -0.000635, 3.1e-05};
+inline constexpr LinkCom kThighCom_FR = {-0.003237, 0.022327, -0.027326};
+inline constexpr LinkCom kCalfCom = {0.006435, 0.0, -0.107388};
+
+/// Dry (Coulomb) friction of each joint [N m]: the URDF's <dynamics friction="0.2">. The
+/// motors' reported torque includes the part that only overcomes it.
+inline constexpr double kJointFriction_Nm = 0.2;
+
 /// Trunk alone, about its centre of mass.
 inline constexpr PrincipalInertia kTrunkInertia = {0.0159, 0.0378, 0.0457};
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Geometry>
+
 #include "firmware/model/angles.hpp"
 
 namespace locopush::model {
@@ -117,6 +119,51 @@ Matrix3d foot_jacobian(Leg leg, const Vector3d& q_rad) {
               y_m, c * dz_dthigh, c * dz_dcalf;
   // clang-format on
   return jacobian;
+}
+
+Vector3d leg_gravity_torque(Leg leg, const Vector3d& q_rad, const Vector3d& g_body_mps2) {
+  const double fore = fore_sign(leg), side = side_sign(leg);
+  const double c0 = std::cos(q_rad(0)), s0 = std::sin(q_rad(0));
+  const double c1 = std::cos(q_rad(1)), s1 = std::sin(q_rad(1));
+  const double c12 = std::cos(q_rad(1) + q_rad(2)), s12 = std::sin(q_rad(1) + q_rad(2));
+  Matrix3d R0, R01, R012;  // hip, thigh and calf frames in the body frame (about x, then y, y)
+  // clang-format off
+  R0 << 1.0, 0.0, 0.0,
+        0.0, c0, -s0,
+        0.0, s0, c0;
+  const auto about_y = [](double c, double s) {
+    Matrix3d R;
+    R << c, 0.0, s,
+         0.0, 1.0, 0.0,
+         -s, 0.0, c;
+    return R;
+  };
+  // clang-format on
+  R01 = R0 * about_y(c1, s1);
+  R012 = R0 * about_y(c12, s12);
+  // Positions relative to the hip joint (the body frame's orientation).
+  // The URDF mirrors the front right leg's links: the hip's x with the leg's end, both y with its side.
+  const Vector3d hip_com = R0 * Vector3d(fore * a1::kHipCom_FR.x_m, -side * a1::kHipCom_FR.y_m, a1::kHipCom_FR.z_m);
+  const Vector3d thigh_joint = R0 * Vector3d(0.0, abduction_offset_m(leg), 0.0);
+  const Vector3d thigh_com =
+      thigh_joint + R01 * Vector3d(a1::kThighCom_FR.x_m, -side * a1::kThighCom_FR.y_m, a1::kThighCom_FR.z_m);
+  const Vector3d knee = thigh_joint + R01 * Vector3d(0.0, 0.0, -kThigh_m);
+  const Vector3d calf_com = knee + R012 * Vector3d(a1::kCalfCom.x_m, a1::kCalfCom.y_m, a1::kCalfCom.z_m);
+  const Vector3d foot = knee + R012 * Vector3d(0.0, 0.0, -kCalf_m);
+
+  // Q_k = a_k . sum over the links the joint carries of (p_i - o_k) x m_i g.
+  const Vector3d g = g_body_mps2;
+  const Vector3d calf_moment_knee =
+      (calf_com - knee).cross(a1::kCalfMass_kg * g) + (foot - knee).cross(a1::kFootMass_kg * g);
+  const double lower_mass = a1::kCalfMass_kg + a1::kFootMass_kg;
+  const Vector3d lower_com = (a1::kCalfMass_kg * calf_com + a1::kFootMass_kg * foot) / lower_mass;
+  const Vector3d thigh_moment =
+      (thigh_com - thigh_joint).cross(a1::kThighMass_kg * g) + (lower_com - thigh_joint).cross(lower_mass * g);
+  const double leg_below_hip = a1::kThighMass_kg + lower_mass;
+  const Vector3d below_com = (a1::kThighMass_kg * thigh_com + lower_mass * lower_com) / leg_below_hip;
+  const Vector3d hip_moment = hip_com.cross(a1::kHipMass_kg * g) + below_com.cross(leg_below_hip * g);
+  const Vector3d pitch_axis = R0.col(1);
+  return {hip_moment.x(), pitch_axis.dot(thigh_moment), pitch_axis.dot(calf_moment_knee)};
 }
 
 Vector3d joint_torque_from_foot_force(Leg leg, const Vector3d& q_rad, const Vector3d& f_foot_N) {

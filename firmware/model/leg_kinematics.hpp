@@ -75,6 +75,12 @@ Eigen::Vector3d joint_torque_from_foot_force(Leg leg, const Eigen::Vector3d& q_r
 Eigen::Vector3d stance_torque_from_grf(Leg leg, const Eigen::Vector3d& q_rad,
                                        const Eigen::Vector3d& f_grf_N);
 
+/// The generalised force gravity exerts on one leg's joints [N m], from its links' masses and
+/// centres of mass (a1::kHipMass_kg..kFootMass_kg, a1::kHipCom_FR..): Q = sum_i m_i J_i^T g,
+/// J_i the Jacobian of link i's centre of mass, g_body gravity in the body frame [m/s^2] (for a
+/// level trunk (0, 0, -9.81)). A leg held still against gravity needs motor torques of -Q.
+Eigen::Vector3d leg_gravity_torque(Leg leg, const Eigen::Vector3d& q_rad, const Eigen::Vector3d& g_body_mps2);
+
 /// Joint angles that put the foot-sphere centre at p_foot_body_m, on the knee-backward branch.
 /// q_rad is written only when the status is Ok; otherwise it keeps its value.
 /// Of the two abduction solutions, the one with the foot below the thigh axis is preferred when

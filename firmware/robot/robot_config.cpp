@@ -390,6 +390,7 @@ loop::FirmwareConfig firmware_config(const RobotConfig& c) {
   f.box.width_m = c.box_width_m;
   f.box.mu = c.box_mu;
   f.box.height_m = c.box_height_m;
+  f.box_learning.balance = loop::BalanceModel::a1();  // the real robot's legs have mass
   return f;
 }
 

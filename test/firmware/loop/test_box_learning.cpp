@@ -4,6 +4,8 @@
 
 #include <CppUTest/TestHarness.h>
 
+#include <limits>
+
 #include "firmware/control/stand_up.hpp"
 #include "firmware/model/leg_kinematics.hpp"
 
@@ -73,4 +75,23 @@ TEST(BoxLearning, NorIsAPushThatSpinsTheBox) {
   push(0.0, 0.8);
   LONGS_EQUAL(0, learning.counters().updates);
   DOUBLES_EQUAL(5.0, learning.estimate().mass_kg, 1e-12);  // the prior, untouched
+}
+
+TEST(BoxLearning, ABalanceModelThatIsNotARobotIsRefused) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  loop::BoxLearningParams p;
+  p.balance = loop::BalanceModel::a1();
+  CHECK_TRUE(learning.configure(p, told, 0.003));
+  loop::BoxLearningParams bad = p;
+  bad.balance.robot_mass_kg = -1.0;
+  CHECK_FALSE(learning.configure(bad, told, 0.003));
+  bad = p;
+  bad.balance.robot_mass_kg = nan;
+  CHECK_FALSE(learning.configure(bad, told, 0.003));
+  bad = p;
+  bad.balance.joint_friction_Nm = -0.2;
+  CHECK_FALSE(learning.configure(bad, told, 0.003));
+  bad = p;
+  bad.balance.friction_rate_radps = 0.0;
+  CHECK_FALSE(learning.configure(bad, told, 0.003));
 }

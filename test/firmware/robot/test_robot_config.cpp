@@ -140,6 +140,15 @@ TEST(RobotConfig, TheBoxGoesIntoTheFirmwareConfig) {
   DOUBLES_EQUAL(0.1, f.box.mu, 0.0);
 }
 
+TEST(RobotConfig, TheRobotsForceBalanceKnowsTheA1sLegsHaveMassAndFriction) {
+  RobotConfig c;
+  CHECK_TRUE(parse("path_file = p\n", c).ok());
+  const loop::BalanceModel b = robot::firmware_config(c).box_learning.balance;
+  CHECK_TRUE(b.leg_links_have_mass);
+  DOUBLES_EQUAL(13.74, b.robot_mass_kg, 1e-9);  // 6 kg trunk and four legs of 1.935 kg
+  CHECK_TRUE(b.joint_friction_Nm > 0.0);
+}
+
 TEST(RobotConfig, TheBoxHeightGoesIntoTheFirmwareConfig) {
   RobotConfig c;
   DOUBLES_EQUAL(0.4, c.box_height_m, 0.0);

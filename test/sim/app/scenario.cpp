@@ -572,6 +572,9 @@ RunResult run(const RunSpec& spec) {
     sim::MujocoSettings mujoco;
     mujoco.model_file = spec.model_file;
     cfg.make_plant = sim::mujoco_plant_factory(mujoco);
+    // The firmware's force balance is told the robot this plant simulates: a1.xml's A1, legs
+    // of 1.9 kg with the URDF's joint friction (a --model file of other masses is not told).
+    cfg.firmware.box_learning.balance = loop::BalanceModel::a1();
 #else
     return fail("this build has no MuJoCo plant (libmujoco-dev was not found when it was configured)");
 #endif

@@ -123,6 +123,8 @@ int main(int argc, char** argv) {
   }
   if (duration_s < 0.0) duration_s = rc.duration_s > 0.0 ? rc.duration_s : 10.0;
   cfg.firmware = robot::firmware_config(rc);
+  // The robot's configuration is for the A1; this plant's legs are massless and frictionless.
+  cfg.firmware.box_learning.balance = loop::BalanceModel::massless_legs();
   cfg.plant.box.mass_kg = rc.box_mass_kg;
   cfg.plant.box.depth_a_m = rc.box_depth_m;
   cfg.plant.box.width_b_m = rc.box_width_m;

@@ -125,7 +125,7 @@ TEST(MujocoClosedLoop, OnLegsWithMassTheBoxEstimateHelpsThePushItWasToldWrong) {
   CHECK_TRUE(learned.metrics.success);
   CHECK_TRUE(told.metrics.success);
   CHECK_TRUE(learned.metrics.rms_pos_err_m <= 1.1 * told.metrics.rms_pos_err_m);
-  CHECK_TRUE(std::fabs(e.mass_kg - 8.0) <= 0.3 * 8.0);  // 25 % high today: the issue asks 15 %
+  CHECK_TRUE(std::fabs(e.mass_kg - 8.0) <= 0.3 * 8.0);  // 17.5 % high (25 % with massless legs): the issue asks 15 %
   CHECK_TRUE(std::fabs(e.mu - 0.3) <= 0.15 * 0.3);
   CHECK_TRUE(learned.box_estimate_counters.updates > 100);
 }

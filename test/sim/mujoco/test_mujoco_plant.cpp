@@ -5,6 +5,7 @@
 #include "test/sim/mujoco/mujoco_plant.hpp"
 
 #include "alloc_counter.hpp"
+#include "firmware/model/leg_kinematics.hpp"
 #include "test/sim/mujoco/mujoco_model.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -167,6 +168,50 @@ TEST(MujocoKinematics, FootPositionsForTheSameJointAnglesAgreeWithThePlantsLegKi
       CHECK_TRUE((mj - own).norm() < 1e-9);
     }
   }
+}
+
+// The firmware's gravity torques of a leg's links (its force balance takes them off the motors'
+// torques) against MuJoCo's, which computes them from the same masses in its own way: for a
+// robot at rest, qfrc_bias is minus the generalised gravity. Random joint angles and a trunk
+// tilted up to 0.5 rad about each axis, so that gravity has a component along every joint axis.
+TEST(MujocoKinematics, TheLegsGravityTorquesAgreeWithMujocosAtAnyPoseAndTilt) {
+  char error[1000] = "";
+  mjModel* m = mj_loadXML(default_a1_model_file().c_str(), nullptr, error, sizeof error);
+  CHECK_TRUE_TEXT(m != nullptr, error);
+  mjData* d = mj_makeData(m);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> hip(-0.8, 0.8), thigh(-1.0, 4.1), calf(-2.69, -0.92), tilt(-0.5, 0.5);
+  const int trunk_joint = mj_name2id(m, mjOBJ_JOINT, "trunk_free");
+  CHECK_TRUE(trunk_joint >= 0);
+  double largest = 0.0;
+  for (int i = 0; i < 40; ++i) {
+    const Eigen::Quaterniond orientation = Eigen::AngleAxisd(tilt(rng), Eigen::Vector3d::UnitX()) *
+                                           Eigen::AngleAxisd(tilt(rng), Eigen::Vector3d::UnitY()) *
+                                           Eigen::AngleAxisd(3.0 * tilt(rng), Eigen::Vector3d::UnitZ());
+    mjtNum* qt = d->qpos + m->jnt_qposadr[trunk_joint];
+    qt[0] = 0.0, qt[1] = 0.0, qt[2] = 1.0;
+    qt[3] = orientation.w(), qt[4] = orientation.x(), qt[5] = orientation.y(), qt[6] = orientation.z();
+    Eigen::Vector3d q[kLegs];
+    for (int leg = 0; leg < kLegs; ++leg) {
+      q[leg] = Eigen::Vector3d(hip(rng), thigh(rng), calf(rng));
+      for (int j = 0; j < 3; ++j) d->qpos[m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, mj::kJointNames[3 * leg + j])]] = q[leg](j);
+    }
+    mju_zero(d->qvel, m->nv);
+    mj_forward(m, d);
+    const Eigen::Vector3d g_body =
+        orientation.toRotationMatrix().transpose() * Eigen::Vector3d(0.0, 0.0, m->opt.gravity[2]);
+    for (int leg = 0; leg < kLegs; ++leg) {
+      const Eigen::Vector3d own = model::leg_gravity_torque(static_cast<model::Leg>(leg), q[leg], g_body);
+      for (int j = 0; j < 3; ++j) {
+        const double theirs = -d->qfrc_bias[m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, mj::kJointNames[3 * leg + j])]];
+        largest = std::max(largest, std::abs(theirs));
+        DOUBLES_EQUAL(theirs, own(j), 1e-9);
+      }
+    }
+  }
+  CHECK_TRUE(largest > 1.0);  // the poses load the joints: a thigh holds more than 1 N m
+  mj_deleteData(d);
+  mj_deleteModel(m);
 }
 
 // ---- the motors ---------------------------------------------------------------------------------
