@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 
 #include "firmware/model/leg_kinematics.hpp"
@@ -12,7 +13,8 @@ namespace locopush::loop {
 bool BoxLearning::configure(const BoxLearningParams& p, const control::BoxParams& told, double mocap_pos_sigma_m) {
   const BalanceModel& b = p.balance;
   if (!(std::isfinite(b.robot_mass_kg) && std::isfinite(b.joint_friction_Nm) && std::isfinite(b.friction_rate_radps) &&
-        b.robot_mass_kg >= 0.0 && b.joint_friction_Nm >= 0.0 && b.friction_rate_radps > 0.0)) {
+        std::isfinite(b.observer_gain_per_s) && b.robot_mass_kg >= 0.0 && b.joint_friction_Nm >= 0.0 &&
+        b.friction_rate_radps > 0.0 && b.observer_gain_per_s >= 0.0)) {
     return false;
   }
   estimation::BoxParamsEstimatorParams e = p.estimator;
@@ -24,7 +26,15 @@ bool BoxLearning::configure(const BoxLearningParams& p, const control::BoxParams
   const double span_s = estimation::kBoxVelocitySpan * 0.01;
   e.velocity_sigma_mps = std::max(e.velocity_sigma_mps, std::sqrt(2.0) * mocap_pos_sigma_m / span_s);
   if (!estimator_.configure(e)) return false;
+  if (b.observer_gain_per_s > 0.0) {
+    estimation::LegForceObserverParams o;
+    o.gain_per_s = b.observer_gain_per_s;
+    o.joint_friction_Nm = b.joint_friction_Nm;
+    o.friction_rate_radps = b.friction_rate_radps;
+    if (!b.leg_links_have_mass || !observer_.configure(o)) return false;
+  }
   params_ = p;
+  legs_momentum_us_ = -1;
   velocity_.reset();
   force_N_ = Eigen::Vector2d::Zero();
   return true;
@@ -46,7 +56,9 @@ void BoxLearning::on_tick(hal::TimeUs now_us, bool pushing, const hal::MotorStat
   // Not held across stance changes: on legs with mass the torques of a leg the gait has just
   // put in stance move that leg, and the trunk takes the reaction (docs/model-notes.md).
   bool valid = false;
-  force_N_ = push_force_on_box(joints, gait, robot, params_.balance, robot_mass_kg, valid);
+  force_N_ = params_.balance.observer_gain_per_s > 0.0
+                 ? observed_push_force(now_us, joints, robot, valid)
+                 : push_force_on_box(joints, gait, robot, params_.balance, robot_mass_kg, valid);
   // The model is the box's translation: a push near the face's edge spins the box (on a
   // recovery after a yank, 0.8 rad/s at the edge read as a 38 kg box for a 4.5 kg one).
   const bool central = head.known && std::fabs(head.across_m) <= params_.max_offset * d_max_m;
@@ -57,6 +69,40 @@ void BoxLearning::on_tick(hal::TimeUs now_us, bool pushing, const hal::MotorStat
   } else {
     estimator_.on_no_force(now_us, fits);  // a hole: no window reaches across it
   }
+}
+
+Eigen::Vector2d BoxLearning::observed_push_force(hal::TimeUs now_us, const hal::MotorStates& joints,
+                                                 const estimation::RobotEstimate& robot, bool& valid) {
+  const double dt_s = legs_momentum_us_ >= 0 && now_us > legs_momentum_us_
+                          ? static_cast<double>(now_us - legs_momentum_us_) * 1e-6
+                          : 0.0;
+  const Eigen::Matrix3d& R = robot.R_world_body;
+  const Eigen::Vector3d a_world = robot.accel_world_mps2;
+  // The legs ride on an accelerating trunk: in its frame gravity less that acceleration.
+  const Eigen::Vector3d g_eff_body = R.transpose() * (Eigen::Vector3d(0.0, 0.0, -model::kGravity_mps2) - a_world);
+  valid = robot.imu_valid && observer_.update(joints, g_eff_body, dt_s);
+  // The whole robot's momentum is m v_o + R (omega x S + sum m_i v_i): the trunk origin's
+  // velocity, the first mass moment S about it, the links' velocities relative to the trunk.
+  Eigen::Vector3d S = model::a1::kTrunkMass_kg *
+                      Eigen::Vector3d(model::a1::kTrunkCom.x_m, model::a1::kTrunkCom.y_m, model::a1::kTrunkCom.z_m);
+  Eigen::Vector3d relative = Eigen::Vector3d::Zero();
+  Eigen::Vector3d ground_body = Eigen::Vector3d::Zero();
+  for (int leg = 0; leg < hal::kNumLegs && valid; ++leg) {
+    S += observer_.motion(leg).first_moment_kgm;
+    relative += observer_.motion(leg).linear_momentum_kgmps;
+    ground_body += observer_.foot_force_body(leg);
+  }
+  const Eigen::Vector2d legs = (R * (robot.omega_body_radps.cross(S) + relative)).head<2>();
+  const bool had_previous = legs_momentum_us_ >= 0 && observer_.started();
+  const Eigen::Vector2d previous = legs_momentum_;
+  const double mass_kg = params_.balance.robot_mass_kg;
+  const Eigen::Vector2d f = (R * ground_body - mass_kg * a_world).head<2>() -
+                            (had_previous && dt_s > 0.0 ? Eigen::Vector2d((legs - previous) / dt_s) : Eigen::Vector2d::Zero());
+  legs_momentum_ = legs;
+  legs_momentum_us_ = now_us;
+  // The first tick after a (re)start has no force yet, nor a momentum to difference.
+  valid = valid && had_previous && std::isfinite(f.x()) && std::isfinite(f.y());
+  return valid ? f : Eigen::Vector2d::Zero();
 }
 
 Eigen::Vector2d push_force_on_box(const hal::MotorStates& joints, const control::GaitScheduler& gait,

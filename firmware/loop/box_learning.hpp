@@ -14,6 +14,7 @@
 #include "firmware/control/gait.hpp"
 #include "firmware/estimation/box_params_estimator.hpp"
 #include "firmware/estimation/estimator.hpp"
+#include "firmware/estimation/leg_force_observer.hpp"
 #include "hal/types.hpp"
 
 namespace locopush::loop {
@@ -30,12 +31,11 @@ inline estimation::BoxParamsEstimatorParams balance_estimator_params() {
   return p;
 }
 
-/// The robot the trunk's force balance assumes. Its horizontal momentum is all of its mass
-/// moving with the trunk (over a window the legs' motion relative to the trunk averages out),
-/// and a stance foot's force comes from its motors' torques less what the leg's own links and
-/// its joints' dry friction take. The SRBD plant's legs are massless and frictionless and its
-/// robot weighs the SRBD's 12 kg: `massless_legs()`, the default, is that robot. The A1's legs
-/// are 1.9 kg each (`a1()`).
+/// The robot the force balance assumes. The SRBD plant's legs are massless and frictionless
+/// and its robot weighs the SRBD's 12 kg: `massless_legs()`, the default, is that robot, and
+/// its feet's forces come from the stance motors' torques by statics. The A1's legs are
+/// 1.9 kg each (`a1()`): every foot's force from its leg's momentum (an observer), and the
+/// robot's momentum its whole mass with the trunk plus the legs' motion relative to it.
 struct BalanceModel {
   /// The whole robot's mass [kg]; 0 takes the SRBD's (RobotParams::mass_kg, legs lumped in).
   double robot_mass_kg = 0.0;
@@ -46,9 +46,14 @@ struct BalanceModel {
   /// then counts in full).
   double joint_friction_Nm = 0.0;
   double friction_rate_radps = 0.1;
+  /// 0: the feet's forces from the motors' torques by statics, the gait's stance legs only.
+  /// Above 0: from each leg's momentum (estimation::LegForceObserver, this bandwidth [1/s]),
+  /// all four legs, and the legs' momentum relative to the trunk in the balance; needs
+  /// leg_links_have_mass.
+  double observer_gain_per_s = 0.0;
 
   static BalanceModel massless_legs() { return {}; }
-  static BalanceModel a1() { return {model::a1::kTotalMass_kg, true, model::a1::kJointFriction_Nm, 0.1}; }
+  static BalanceModel a1() { return {model::a1::kTotalMass_kg, true, model::a1::kJointFriction_Nm, 0.1, 200.0}; }
 };
 
 struct BoxLearningParams {
@@ -81,6 +86,8 @@ class BoxLearning {
 
   estimation::BoxParamsEstimate estimate() const { return estimator_.estimate(); }
   const estimation::BoxParamsCounters& counters() const { return estimator_.counters(); }
+  /// The feet's ground forces from the legs' momentum (only with observer_gain_per_s > 0).
+  const estimation::LegForceObserver& leg_forces() const { return observer_; }
   /// The force on the box this tick [N, world] (the log's push_fx/fy).
   const Eigen::Vector2d& push_force_N() const { return force_N_; }
 
@@ -88,7 +95,14 @@ class BoxLearning {
   BoxLearningParams params_{};
   estimation::BoxParamsEstimator estimator_{};
   estimation::BoxVelocityDifference velocity_{};
+  /// The force from the legs' momentum (BalanceModel::observer_gain_per_s > 0).
+  Eigen::Vector2d observed_push_force(hal::TimeUs now_us, const hal::MotorStates& joints,
+                                      const estimation::RobotEstimate& robot, bool& valid);
+
   Eigen::Vector2d force_N_ = Eigen::Vector2d::Zero();
+  estimation::LegForceObserver observer_{};
+  Eigen::Vector2d legs_momentum_ = Eigen::Vector2d::Zero();  ///< world, horizontal, last tick's
+  hal::TimeUs legs_momentum_us_ = -1;
 };
 
 /// The horizontal force the robot applies to the box now [N, world], from the trunk's force

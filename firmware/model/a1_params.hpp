@@ -113,9 +113,24 @@ inline constexpr double kTotalMass_kg = kTrunkMass_kg + kNumLegs * kLegMass_kg;
 struct LinkCom {
   double x_m, y_m, z_m;
 };
+inline constexpr LinkCom kTrunkCom = {0.0, 0.0041, -0.0005};  ///< from the trunk origin
 inline constexpr LinkCom kHipCom_FR = {-0.003311, -0.000635, 3.1e-05};
 inline constexpr LinkCom kThighCom_FR = {-0.003237, 0.022327, -0.027326};
 inline constexpr LinkCom kCalfCom = {0.006435, 0.0, -0.107388};
+
+/// Hip, thigh, calf, foot: masses, and inertias about the centres of mass in the link frames
+/// as the URDF gives them for the front right leg (xx, yy, zz, xy, xz, yz). The mirrored legs
+/// flip the products as their centres of mass flip: xy and yz with the side, xy and xz with
+/// the end for the hip link.
+inline constexpr double kLinkMass_kg[4] = {kHipMass_kg, kThighMass_kg, kCalfMass_kg, kFootMass_kg};
+inline constexpr double kLinkInertia_FR_kgm2[4][6] = {
+    {0.000469246, 0.00080749, 0.000552929, 9.409e-06, -3.42e-07, 4.66e-07},
+    {0.005529065, 0.005139339, 0.001367788, -4.825e-06, 0.000343869, -2.2448e-05},
+    {0.002997972, 0.003014022, 3.2426e-05, 0.0, -0.000141163, 0.0},
+    {9.6e-06, 9.6e-06, 9.6e-06, 0.0, 0.0, 0.0}};
+/// Each joint's rotor inertia through its gearbox [kg m^2] (the simulator's A1 model's armature,
+/// this project's estimate: the URDF has none).
+inline constexpr double kRotorInertia_kgm2 = 0.005;
 
 /// Dry (Coulomb) friction of each joint [N m]: the URDF's <dynamics friction="0.2">. The
 /// motors' reported torque includes the part that only overcomes it.

@@ -121,12 +121,12 @@ Matrix3d foot_jacobian(Leg leg, const Vector3d& q_rad) {
   return jacobian;
 }
 
-Vector3d leg_gravity_torque(Leg leg, const Vector3d& q_rad, const Vector3d& g_body_mps2) {
+LegLinks leg_links(Leg leg, const Vector3d& q_rad) {
   const double fore = fore_sign(leg), side = side_sign(leg);
   const double c0 = std::cos(q_rad(0)), s0 = std::sin(q_rad(0));
   const double c1 = std::cos(q_rad(1)), s1 = std::sin(q_rad(1));
   const double c12 = std::cos(q_rad(1) + q_rad(2)), s12 = std::sin(q_rad(1) + q_rad(2));
-  Matrix3d R0, R01, R012;  // hip, thigh and calf frames in the body frame (about x, then y, y)
+  Matrix3d R0;
   // clang-format off
   R0 << 1.0, 0.0, 0.0,
         0.0, c0, -s0,
@@ -139,31 +139,98 @@ Vector3d leg_gravity_torque(Leg leg, const Vector3d& q_rad, const Vector3d& g_bo
     return R;
   };
   // clang-format on
-  R01 = R0 * about_y(c1, s1);
-  R012 = R0 * about_y(c12, s12);
-  // Positions relative to the hip joint (the body frame's orientation).
+  LegLinks L;
+  L.rotation[0] = R0;
+  L.rotation[1] = R0 * about_y(c1, s1);
+  L.rotation[2] = R0 * about_y(c12, s12);
+  L.rotation[3] = L.rotation[2];
+  L.origin[0] = Vector3d::Zero();
+  L.origin[1] = R0 * Vector3d(0.0, abduction_offset_m(leg), 0.0);
+  L.origin[2] = L.origin[1] + L.rotation[1] * Vector3d(0.0, 0.0, -kThigh_m);
+  L.axis[0] = Vector3d::UnitX();
+  L.axis[1] = R0.col(1);
+  L.axis[2] = R0.col(1);
   // The URDF mirrors the front right leg's links: the hip's x with the leg's end, both y with its side.
-  const Vector3d hip_com = R0 * Vector3d(fore * a1::kHipCom_FR.x_m, -side * a1::kHipCom_FR.y_m, a1::kHipCom_FR.z_m);
-  const Vector3d thigh_joint = R0 * Vector3d(0.0, abduction_offset_m(leg), 0.0);
-  const Vector3d thigh_com =
-      thigh_joint + R01 * Vector3d(a1::kThighCom_FR.x_m, -side * a1::kThighCom_FR.y_m, a1::kThighCom_FR.z_m);
-  const Vector3d knee = thigh_joint + R01 * Vector3d(0.0, 0.0, -kThigh_m);
-  const Vector3d calf_com = knee + R012 * Vector3d(a1::kCalfCom.x_m, a1::kCalfCom.y_m, a1::kCalfCom.z_m);
-  const Vector3d foot = knee + R012 * Vector3d(0.0, 0.0, -kCalf_m);
+  L.com[0] = R0 * Vector3d(fore * a1::kHipCom_FR.x_m, -side * a1::kHipCom_FR.y_m, a1::kHipCom_FR.z_m);
+  L.com[1] = L.origin[1] + L.rotation[1] * Vector3d(a1::kThighCom_FR.x_m, -side * a1::kThighCom_FR.y_m, a1::kThighCom_FR.z_m);
+  L.com[2] = L.origin[2] + L.rotation[2] * Vector3d(a1::kCalfCom.x_m, a1::kCalfCom.y_m, a1::kCalfCom.z_m);
+  L.com[3] = L.origin[2] + L.rotation[2] * Vector3d(0.0, 0.0, -kCalf_m);
+  return L;
+}
 
-  // Q_k = a_k . sum over the links the joint carries of (p_i - o_k) x m_i g.
-  const Vector3d g = g_body_mps2;
-  const Vector3d calf_moment_knee =
-      (calf_com - knee).cross(a1::kCalfMass_kg * g) + (foot - knee).cross(a1::kFootMass_kg * g);
-  const double lower_mass = a1::kCalfMass_kg + a1::kFootMass_kg;
-  const Vector3d lower_com = (a1::kCalfMass_kg * calf_com + a1::kFootMass_kg * foot) / lower_mass;
-  const Vector3d thigh_moment =
-      (thigh_com - thigh_joint).cross(a1::kThighMass_kg * g) + (lower_com - thigh_joint).cross(lower_mass * g);
-  const double leg_below_hip = a1::kThighMass_kg + lower_mass;
-  const Vector3d below_com = (a1::kThighMass_kg * thigh_com + lower_mass * lower_com) / leg_below_hip;
-  const Vector3d hip_moment = hip_com.cross(a1::kHipMass_kg * g) + below_com.cross(leg_below_hip * g);
-  const Vector3d pitch_axis = R0.col(1);
-  return {hip_moment.x(), pitch_axis.dot(thigh_moment), pitch_axis.dot(calf_moment_knee)};
+Vector3d leg_gravity_torque(const LegLinks& L, const Vector3d& g_body_mps2) {
+  // Q_k = a_k . sum over the links joint k carries (links k.. 3) of (p_i - o_k) x m_i g.
+  Vector3d Q;
+  for (int k = 0; k < kJointsPerLeg; ++k) {
+    Vector3d moment = Vector3d::Zero();
+    for (int i = k; i < LegLinks::kLinks; ++i) moment += (L.com[i] - L.origin[k]).cross(a1::kLinkMass_kg[i] * g_body_mps2);
+    Q(k) = L.axis[k].dot(moment);
+  }
+  return Q;
+}
+
+Vector3d leg_gravity_torque(Leg leg, const Vector3d& q_rad, const Vector3d& g_body_mps2) {
+  return leg_gravity_torque(leg_links(leg, q_rad), g_body_mps2);
+}
+
+namespace {
+
+/// Link i's inertia about its centre of mass in its own frame, the front right leg's mirrored.
+Matrix3d link_inertia(Leg leg, int i) {
+  const double* c = a1::kLinkInertia_FR_kgm2[i];
+  const double sy = i <= 1 ? -side_sign(leg) : 1.0;  // the hip's and thigh's y mirror with the side
+  const double sx = i == 0 ? fore_sign(leg) : 1.0;   // the hip's x with the end
+  Matrix3d I;
+  // clang-format off
+  I << c[0], sx * sy * c[3], sx * c[4],
+       sx * sy * c[3], c[1], sy * c[5],
+       sx * c[4], sy * c[5], c[2];
+  // clang-format on
+  return I;
+}
+
+}  // namespace
+
+Matrix3d leg_mass_matrix(Leg leg, const Vector3d& q_rad) {
+  const LegLinks L = leg_links(leg, q_rad);
+  Matrix3d M = a1::kRotorInertia_kgm2 * Matrix3d::Identity();
+  for (int i = 0; i < LegLinks::kLinks; ++i) {
+    Matrix3d Jv = Matrix3d::Zero(), Jw = Matrix3d::Zero();
+    for (int k = 0; k <= std::min(i, kJointsPerLeg - 1); ++k) {
+      Jv.col(k) = L.axis[k].cross(L.com[i] - L.origin[k]);
+      Jw.col(k) = L.axis[k];
+    }
+    const Matrix3d I = L.rotation[i] * link_inertia(leg, i) * L.rotation[i].transpose();
+    M += a1::kLinkMass_kg[i] * Jv.transpose() * Jv + Jw.transpose() * I * Jw;
+  }
+  return M;
+}
+
+LegMotion leg_motion(Leg leg, const LegLinks& L, const Vector3d& dq_radps) {
+  LegMotion m;
+  m.momentum = a1::kRotorInertia_kgm2 * dq_radps;
+  m.kinetic_energy_J = 0.5 * a1::kRotorInertia_kgm2 * dq_radps.squaredNorm();
+  m.first_moment_kgm.setZero();
+  m.linear_momentum_kgmps.setZero();
+  const Vector3d hip = hip_position_body(leg);
+  Vector3d omega = Vector3d::Zero();
+  for (int i = 0; i < LegLinks::kLinks; ++i) {
+    const int joints = std::min(i, kJointsPerLeg - 1) + 1;  // the joints that carry link i
+    Vector3d columns[kJointsPerLeg];
+    Vector3d v = Vector3d::Zero();
+    if (i < kJointsPerLeg) omega += dq_radps(i) * L.axis[i];  // the foot turns with the calf
+    for (int k = 0; k < joints; ++k) {
+      columns[k] = L.axis[k].cross(L.com[i] - L.origin[k]);
+      v += dq_radps(k) * columns[k];
+    }
+    const Vector3d spin = L.rotation[i] * (link_inertia(leg, i) * (L.rotation[i].transpose() * omega));
+    const double mass = a1::kLinkMass_kg[i];
+    for (int k = 0; k < joints; ++k) m.momentum(k) += mass * columns[k].dot(v) + L.axis[k].dot(spin);
+    m.kinetic_energy_J += 0.5 * (mass * v.squaredNorm() + omega.dot(spin));
+    m.first_moment_kgm += mass * (hip + L.com[i]);
+    m.linear_momentum_kgmps += mass * v;
+  }
+  return m;
 }
 
 Vector3d joint_torque_from_foot_force(Leg leg, const Vector3d& q_rad, const Vector3d& f_foot_N) {

@@ -75,6 +75,35 @@ Eigen::Vector3d joint_torque_from_foot_force(Leg leg, const Eigen::Vector3d& q_r
 Eigen::Vector3d stance_torque_from_grf(Leg leg, const Eigen::Vector3d& q_rad,
                                        const Eigen::Vector3d& f_grf_N);
 
+/// A leg's links (hip, thigh, calf, foot) at joint angles q, relative to its hip joint, body frame.
+struct LegLinks {
+  static constexpr int kLinks = 4;
+  Eigen::Vector3d com[kLinks];       ///< centres of mass [m]
+  Eigen::Matrix3d rotation[kLinks];  ///< link frame to body
+  Eigen::Vector3d origin[kJointsPerLeg];  ///< joint positions [m]
+  Eigen::Vector3d axis[kJointsPerLeg];    ///< joint axes (unit)
+};
+LegLinks leg_links(Leg leg, const Eigen::Vector3d& q_rad);
+
+/// The leg's joint-space inertia with the trunk held still [kg m^2]: its links (the URDF's
+/// masses and inertias) and its rotors (a1::kRotorInertia_kgm2).
+Eigen::Matrix3d leg_mass_matrix(Leg leg, const Eigen::Vector3d& q_rad);
+
+/// A leg moving at dq relative to the trunk, from one leg_links: what leg_mass_matrix gives,
+/// without forming it.
+struct LegMotion {
+  Eigen::Vector3d momentum = Eigen::Vector3d::Zero();  ///< generalised momentum M dq [N m s]
+  double kinetic_energy_J = 0.0;                       ///< 1/2 dq' M dq
+  /// sum m_i r_i of the links, from the trunk origin, body frame [kg m]
+  Eigen::Vector3d first_moment_kgm = Eigen::Vector3d::Zero();
+  /// sum m_i v_i, the links' velocities relative to the trunk [kg m/s]
+  Eigen::Vector3d linear_momentum_kgmps = Eigen::Vector3d::Zero();
+};
+LegMotion leg_motion(Leg leg, const LegLinks& links, const Eigen::Vector3d& dq_radps);
+
+/// leg_gravity_torque for links already placed.
+Eigen::Vector3d leg_gravity_torque(const LegLinks& links, const Eigen::Vector3d& g_body_mps2);
+
 /// The generalised force gravity exerts on one leg's joints [N m], from its links' masses and
 /// centres of mass (a1::kHipMass_kg..kFootMass_kg, a1::kHipCom_FR..): Q = sum_i m_i J_i^T g,
 /// J_i the Jacobian of link i's centre of mass, g_body gravity in the body frame [m/s^2] (for a

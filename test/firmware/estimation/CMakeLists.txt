@@ -1,2 +1,3 @@
 locopush_add_test(NAME test_estimator SOURCES test_estimator.cpp LIBS locopush_estimation)
 locopush_add_test(NAME test_box_params_estimator SOURCES test_box_params_estimator.cpp LIBS locopush_estimation)
+locopush_add_test(NAME test_leg_force_observer SOURCES test_leg_force_observer.cpp LIBS locopush_estimation)

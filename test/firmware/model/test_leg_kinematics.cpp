@@ -7,7 +7,9 @@
 #include <limits>
 #include <random>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "alloc_counter.hpp"
 #include "firmware/model/a1_params.hpp"
@@ -611,4 +613,45 @@ TEST(LegModelMemory, NoFunctionTouchesTheHeap) {
   }
   CHECK(std::isfinite(sink));
   UNSIGNED_LONGS_EQUAL(0, counts.allocations());
+}
+
+// ---- the legs' mass ------------------------------------------------------------------------------
+// leg_mass_matrix is checked against MuJoCo's (test_mujoco_plant); leg_motion must say the same
+// without forming it, and the links' masses must add up to the leg's.
+
+TEST_GROUP(LegMass){};
+
+TEST(LegMass, TheMotionsMomentumAndEnergyAreThoseOfTheMassMatrix) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> hip(-0.8, 0.8), thigh(-1.0, 4.1), calf(-2.69, -0.92), rate(-8.0, 8.0);
+  for (int n = 0; n < 50; ++n) {
+    const Leg leg = static_cast<Leg>(n % 4);
+    const Vector3d q(hip(rng), thigh(rng), calf(rng)), dq(rate(rng), rate(rng), rate(rng));
+    const Matrix3d M = leg_mass_matrix(leg, q);
+    const LegMotion m = leg_motion(leg, leg_links(leg, q), dq);
+    CHECK_TRUE((m.momentum - M * dq).norm() < 1e-12 * (1.0 + (M * dq).norm()));
+    DOUBLES_EQUAL(0.5 * dq.dot(M * dq), m.kinetic_energy_J, 1e-12);
+    CHECK_TRUE(M.isApprox(M.transpose(), 1e-12));
+    CHECK_TRUE(M.llt().info() == Eigen::Success);  // positive definite
+  }
+}
+
+TEST(LegMass, TheLinksFirstMomentAndMomentumAreTheirMassesAtTheirPlaces) {
+  // A leg at rest: no relative momentum, and its first moment is the leg's mass at the mean
+  // of its links' centres (the foot's is the foot itself).
+  const Vector3d q(0.1, 0.7, -1.5);
+  const LegLinks L = leg_links(Leg::RL, q);
+  const LegMotion rest = leg_motion(Leg::RL, L, Vector3d::Zero());
+  DOUBLES_EQUAL(0.0, rest.linear_momentum_kgmps.norm(), 0.0);
+  Vector3d moment = Vector3d::Zero();
+  for (int i = 0; i < LegLinks::kLinks; ++i) moment += a1::kLinkMass_kg[i] * (hip_position_body(Leg::RL) + L.com[i]);
+  CHECK_TRUE((rest.first_moment_kgm - moment).norm() < 1e-12);
+  CHECK_TRUE((L.com[3] - foot_position_hip(Leg::RL, q)).norm() < 1e-12);
+  DOUBLES_EQUAL(a1::kLegMass_kg, a1::kLinkMass_kg[0] + a1::kLinkMass_kg[1] + a1::kLinkMass_kg[2] + a1::kLinkMass_kg[3], 1e-12);
+  // Turning only the knee moves only the calf and the foot: their momentum is the foot's
+  // velocity J e_calf times the foot's mass plus the calf's share.
+  const LegMotion knee = leg_motion(Leg::RL, L, Vector3d(0.0, 0.0, 1.0));
+  const Vector3d foot_v = foot_jacobian(Leg::RL, q).col(2);
+  const Vector3d calf_v = L.axis[2].cross(L.com[2] - L.origin[2]);
+  CHECK_TRUE((knee.linear_momentum_kgmps - (a1::kFootMass_kg * foot_v + a1::kCalfMass_kg * calf_v)).norm() < 1e-12);
 }

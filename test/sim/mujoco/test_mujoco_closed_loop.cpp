@@ -1,15 +1,19 @@
 // The unchanged firmware (loop::DefaultFirmware) on the MuJoCo plant through sim::ClosedLoop:
 // it stands up and balances, a sensor fault is handled as on the SRBD plant, and S1 (straight,
 // hierarchical MPC, mu 0.5) succeeds within the issue's targets with no heap calls in the loop.
+#include "firmware/model/leg_kinematics.hpp"
 #include "test/sim/app/scenario.hpp"
 #include "test/sim/closed_loop.hpp"
 #include "test/sim/mujoco/mujoco_plant.hpp"
 
 #include <CppUTest/TestHarness.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
+
+#include <Eigen/LU>
 
 using namespace locopush;
 using loop::Mode;
@@ -101,6 +105,67 @@ TEST(MujocoClosedLoop, TheHierarchicalMpcPushesS1AtMu05WithinTheTargets) {
   UNSIGNED_LONGS_EQUAL(0, r.invalid_command_ticks);
 }
 
+TEST(MujocoClosedLoop, TheLegsMomentumObserverReadsMujocosGroundForces) {
+  // S1 on MuJoCo, the firmware told the A1's legs: over 3 s of the push, the sum of the feet's
+  // forces the observer reads against MuJoCo's contact forces on the feet, tick by tick.
+  sim::ClosedLoopConfig c = mujoco_config(0.0);
+  c.firmware.box_learning.balance = loop::BalanceModel::a1();
+  sim::ClosedLoop loop(c);
+  CHECK_TRUE(loop.config_error() == nullptr);
+  advance(loop, 4 * kSecond);
+  CHECK(loop.firmware().mode() == Mode::Push);
+  const estimation::LegForceObserver& obs = loop.firmware().box_learning().leg_forces();
+  double sum_err[3] = {}, sum_sq[3] = {}, sum_true[3] = {}, swing_err = 0.0, static_err_x = 0.0;
+  int n = 0, swing_n = 0;
+  loop::LogRow row;
+  while (loop.now_us() < 7 * kSecond) {
+    loop.tick();
+    while (loop.firmware().log().pop(row)) {
+    }
+    const sim::PlantTruth& t = loop.plant().truth();
+    const Eigen::Matrix3d& R = loop.firmware().robot_estimate().R_world_body;
+    Eigen::Vector3d seen = Eigen::Vector3d::Zero(), truth = Eigen::Vector3d::Zero();
+    const Eigen::Vector3d g_body = R.transpose() * Eigen::Vector3d(0.0, 0.0, -model::kGravity_mps2);
+    for (int leg = 0; leg < 4; ++leg) {
+      seen += R * obs.foot_force_body(leg);
+      truth += t.feet[leg].force_w;
+      if (t.feet[leg].force_w.z() > 0.0) {  // statics, on the feet MuJoCo has on the ground
+        const model::Leg l = static_cast<model::Leg>(leg);
+        const Eigen::Vector3d q(t.q_rad[3 * leg], t.q_rad[3 * leg + 1], t.q_rad[3 * leg + 2]);
+        Eigen::Vector3d tau(t.tau_Nm[3 * leg], t.tau_Nm[3 * leg + 1], t.tau_Nm[3 * leg + 2]);
+        tau += model::leg_gravity_torque(l, q, g_body);
+        for (int k = 0; k < 3; ++k) {
+          tau(k) -= model::a1::kJointFriction_Nm * std::clamp(t.dq_radps[3 * leg + k] / 0.1, -1.0, 1.0);
+        }
+        static_err_x -= (R * model::foot_jacobian(l, q).transpose().partialPivLu().solve(tau)).x();
+      }
+      if (t.feet[leg].force_w.norm() == 0.0) {
+        swing_err += (R * obs.foot_force_body(leg)).norm();
+        ++swing_n;
+      }
+    }
+    static_err_x -= truth.x();
+    for (int i = 0; i < 3; ++i) {
+      sum_err[i] += seen(i) - truth(i);
+      sum_sq[i] += (seen(i) - truth(i)) * (seen(i) - truth(i));
+      sum_true[i] += truth(i);
+    }
+    ++n;
+  }
+  std::printf("\n  observer - MuJoCo, sum of the feet over %d ticks: mean x %.2f y %.2f z %.2f N (true %.1f %.1f %.1f N),"
+              " rms x %.1f z %.1f N; swing feet mean %.2f N; statics on the feet in contact: mean x %.2f N",
+              n, sum_err[0] / n, sum_err[1] / n, sum_err[2] / n, sum_true[0] / n, sum_true[1] / n, sum_true[2] / n,
+              std::sqrt(sum_sq[0] / n), std::sqrt(sum_sq[2] / n), swing_err / swing_n, static_err_x / n);
+  // Along the push the observer's sum is nearer the truth than statics, even statics told
+  // which feet MuJoCo has on the ground (0.55 N against 1.99 N when measured); its weight is
+  // within 4 N of the robot's 135 N (1.3 N).
+  CHECK_TRUE(std::fabs(sum_err[0] / n) < 1.5);
+  CHECK_TRUE(std::fabs(sum_err[0] / n) < 0.5 * std::fabs(static_err_x / n));
+  CHECK_TRUE(std::fabs(sum_err[1] / n) < 1.5);
+  CHECK_TRUE(std::fabs(sum_err[2] / n) < 4.0);
+  CHECK_TRUE(swing_err / swing_n < 4.0);  // a foot in the air reads 1.75 N on average
+}
+
 TEST(MujocoClosedLoop, OnLegsWithMassTheBoxEstimateHelpsThePushItWasToldWrong) {
   // S3 with an 8 kg box at mu 0.3, the firmware told 5 kg at mu 0.5. Before the balance stopped
   // being held at stance changes and the mass needed a 3 N excitation (docs/model-notes.md),
@@ -125,7 +190,9 @@ TEST(MujocoClosedLoop, OnLegsWithMassTheBoxEstimateHelpsThePushItWasToldWrong) {
   CHECK_TRUE(learned.metrics.success);
   CHECK_TRUE(told.metrics.success);
   CHECK_TRUE(learned.metrics.rms_pos_err_m <= 1.1 * told.metrics.rms_pos_err_m);
-  CHECK_TRUE(std::fabs(e.mass_kg - 8.0) <= 0.3 * 8.0);  // 17.5 % high (25 % with massless legs): the issue asks 15 %
+  // The issue's 15 %: 8.27 kg and 0.314 since the balance reads the feet from the legs'
+  // momentum (10.01 kg with massless legs, 9.40 kg with the legs' statics).
+  CHECK_TRUE(std::fabs(e.mass_kg - 8.0) <= 0.15 * 8.0);
   CHECK_TRUE(std::fabs(e.mu - 0.3) <= 0.15 * 0.3);
   CHECK_TRUE(learned.box_estimate_counters.updates > 100);
 }

@@ -19,6 +19,7 @@
 #include <sstream>
 #include <string>
 #include <unistd.h>
+#include <vector>
 
 using namespace locopush;
 using namespace locopush::sim;
@@ -210,6 +211,43 @@ TEST(MujocoKinematics, TheLegsGravityTorquesAgreeWithMujocosAtAnyPoseAndTilt) {
     }
   }
   CHECK_TRUE(largest > 1.0);  // the poses load the joints: a thigh holds more than 1 N m
+  mj_deleteData(d);
+  mj_deleteModel(m);
+}
+
+// The firmware's joint-space inertia of a leg (links and rotors) against MuJoCo's: the leg's
+// block of the full mass matrix, for random joint angles.
+TEST(MujocoKinematics, TheLegsInertiaAgreesWithMujocosMassMatrix) {
+  char error[1000] = "";
+  mjModel* m = mj_loadXML(default_a1_model_file().c_str(), nullptr, error, sizeof error);
+  CHECK_TRUE_TEXT(m != nullptr, error);
+  mjData* d = mj_makeData(m);
+  std::vector<mjtNum> full(static_cast<std::size_t>(m->nv) * m->nv);
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> hip(-0.8, 0.8), thigh(-1.0, 4.1), calf(-2.69, -0.92);
+  double largest = 0.0;
+  for (int i = 0; i < 20; ++i) {
+    Eigen::Vector3d q[kLegs];
+    for (int leg = 0; leg < kLegs; ++leg) {
+      q[leg] = Eigen::Vector3d(hip(rng), thigh(rng), calf(rng));
+      for (int j = 0; j < 3; ++j) d->qpos[m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, mj::kJointNames[3 * leg + j])]] = q[leg](j);
+    }
+    mj_forward(m, d);
+    mj_fullM(m, full.data(), d->qM);
+    for (int leg = 0; leg < kLegs; ++leg) {
+      const Eigen::Matrix3d own = model::leg_mass_matrix(static_cast<model::Leg>(leg), q[leg]);
+      for (int a = 0; a < 3; ++a) {
+        for (int b = 0; b < 3; ++b) {
+          const int da = m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, mj::kJointNames[3 * leg + a])];
+          const int db = m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, mj::kJointNames[3 * leg + b])];
+          const double theirs = full[static_cast<std::size_t>(da) * m->nv + db];
+          largest = std::max(largest, std::abs(theirs));
+          DOUBLES_EQUAL(theirs, own(a, b), 1e-9);
+        }
+      }
+    }
+  }
+  CHECK_TRUE(largest > 0.02);
   mj_deleteData(d);
   mj_deleteModel(m);
 }
