@@ -41,7 +41,8 @@ void LegForceObserver::reset() {
 }
 
 bool LegForceObserver::update(const hal::MotorStates& joints, const Eigen::Vector3d& g_eff_body_mps2, double dt_s) {
-  bool finite = std::isfinite(dt_s) && dt_s > 0.0 && dt_s <= 0.1 && model::all_finite(g_eff_body_mps2);
+  // K dt < 1 keeps the discrete lag stable (a late tick beyond 1/K restarts it).
+  bool finite = std::isfinite(dt_s) && dt_s > 0.0 && params_.gain_per_s * dt_s < 1.0 && model::all_finite(g_eff_body_mps2);
   for (int k = 0; k < hal::kNumJoints && finite; ++k) {
     const hal::JointState& j = joints.joint[k];
     finite = std::isfinite(j.q) && std::isfinite(j.dq) && std::isfinite(j.tau);

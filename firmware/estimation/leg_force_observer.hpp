@@ -40,15 +40,13 @@ class LegForceObserver {
 
   /// One tick of dt_s with the joints' reported state and the effective gravity in the body
   /// frame (gravity less the trunk's acceleration, g_body - a_body) [m/s^2]. False when a
-  /// reading is not finite or dt_s is not in (0, 0.1]: the forces are then zero and the
+  /// reading is not finite or dt_s is not in (0, 1/K): the forces are then zero and the
   /// observer restarts at the next good tick.
   bool update(const hal::MotorStates& joints, const Eigen::Vector3d& g_eff_body_mps2, double dt_s);
 
   /// The ground's force on the foot [N, body frame], J^-T r; zero while the leg's Jacobian is
   /// singular (a straight leg) or before the first good update.
   const Eigen::Vector3d& foot_force_body(int leg) const { return force_[leg]; }
-  /// The residual r [N m]: the joint torques the ground applies.
-  const Eigen::Vector3d& residual(int leg) const { return residual_[leg]; }
   bool started() const { return started_; }
   /// The leg's motion relative to the trunk at the last good update (its momentum, energy,
   /// and its links' first mass moment and linear momentum).

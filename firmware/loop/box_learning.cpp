@@ -34,7 +34,9 @@ bool BoxLearning::configure(const BoxLearningParams& p, const control::BoxParams
     if (!b.leg_links_have_mass || !observer_.configure(o)) return false;
   }
   params_ = p;
-  legs_momentum_us_ = -1;
+  observer_.reset();
+  last_tick_us_ = -1;
+  legs_momentum_valid_ = false;
   velocity_.reset();
   force_N_ = Eigen::Vector2d::Zero();
   return true;
@@ -73,35 +75,38 @@ void BoxLearning::on_tick(hal::TimeUs now_us, bool pushing, const hal::MotorStat
 
 Eigen::Vector2d BoxLearning::observed_push_force(hal::TimeUs now_us, const hal::MotorStates& joints,
                                                  const estimation::RobotEstimate& robot, bool& valid) {
-  const double dt_s = legs_momentum_us_ >= 0 && now_us > legs_momentum_us_
-                          ? static_cast<double>(now_us - legs_momentum_us_) * 1e-6
-                          : 0.0;
+  const double dt_s = last_tick_us_ >= 0 && now_us > last_tick_us_ ? static_cast<double>(now_us - last_tick_us_) * 1e-6 : 0.0;
+  last_tick_us_ = now_us;
   const Eigen::Matrix3d& R = robot.R_world_body;
   const Eigen::Vector3d a_world = robot.accel_world_mps2;
   // The legs ride on an accelerating trunk: in its frame gravity less that acceleration.
   const Eigen::Vector3d g_eff_body = R.transpose() * (Eigen::Vector3d(0.0, 0.0, -model::kGravity_mps2) - a_world);
+  const bool was_running = observer_.started();
   valid = robot.imu_valid && observer_.update(joints, g_eff_body, dt_s);
+  if (!valid) {
+    observer_.reset();  // without the trunk's acceleration the legs' dynamics are unknown
+    legs_momentum_valid_ = false;
+    return Eigen::Vector2d::Zero();
+  }
   // The whole robot's momentum is m v_o + R (omega x S + sum m_i v_i): the trunk origin's
   // velocity, the first mass moment S about it, the links' velocities relative to the trunk.
   Eigen::Vector3d S = model::a1::kTrunkMass_kg *
                       Eigen::Vector3d(model::a1::kTrunkCom.x_m, model::a1::kTrunkCom.y_m, model::a1::kTrunkCom.z_m);
   Eigen::Vector3d relative = Eigen::Vector3d::Zero();
   Eigen::Vector3d ground_body = Eigen::Vector3d::Zero();
-  for (int leg = 0; leg < hal::kNumLegs && valid; ++leg) {
+  for (int leg = 0; leg < hal::kNumLegs; ++leg) {
     S += observer_.motion(leg).first_moment_kgm;
     relative += observer_.motion(leg).linear_momentum_kgmps;
     ground_body += observer_.foot_force_body(leg);
   }
   const Eigen::Vector2d legs = (R * (robot.omega_body_radps.cross(S) + relative)).head<2>();
-  const bool had_previous = legs_momentum_us_ >= 0 && observer_.started();
-  const Eigen::Vector2d previous = legs_momentum_;
-  const double mass_kg = params_.balance.robot_mass_kg;
-  const Eigen::Vector2d f = (R * ground_body - mass_kg * a_world).head<2>() -
-                            (had_previous && dt_s > 0.0 ? Eigen::Vector2d((legs - previous) / dt_s) : Eigen::Vector2d::Zero());
-  legs_momentum_ = legs;
-  legs_momentum_us_ = now_us;
   // The first tick after a (re)start has no force yet, nor a momentum to difference.
-  valid = valid && had_previous && std::isfinite(f.x()) && std::isfinite(f.y());
+  const bool rate_known = was_running && legs_momentum_valid_;
+  const Eigen::Vector2d legs_rate = rate_known ? Eigen::Vector2d((legs - legs_momentum_) / dt_s) : Eigen::Vector2d::Zero();
+  legs_momentum_ = legs;
+  legs_momentum_valid_ = std::isfinite(legs.x()) && std::isfinite(legs.y());
+  const Eigen::Vector2d f = (R * ground_body - params_.balance.robot_mass_kg * a_world).head<2>() - legs_rate;
+  valid = rate_known && std::isfinite(f.x()) && std::isfinite(f.y());
   return valid ? f : Eigen::Vector2d::Zero();
 }
 

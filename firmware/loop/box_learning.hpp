@@ -102,7 +102,8 @@ class BoxLearning {
   Eigen::Vector2d force_N_ = Eigen::Vector2d::Zero();
   estimation::LegForceObserver observer_{};
   Eigen::Vector2d legs_momentum_ = Eigen::Vector2d::Zero();  ///< world, horizontal, last tick's
-  hal::TimeUs legs_momentum_us_ = -1;
+  bool legs_momentum_valid_ = false;
+  hal::TimeUs last_tick_us_ = -1;
 };
 
 /// The horizontal force the robot applies to the box now [N, world], from the trunk's force

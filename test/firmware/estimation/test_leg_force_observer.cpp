@@ -118,7 +118,9 @@ TEST(LegForceObserver, ANonFiniteReadingZeroesTheForcesAndRestartsIt) {
   CHECK_TRUE(observer.update(joints, kGravity, 1e-3));  // starts again: no force on its first tick
   DOUBLES_EQUAL(0.0, observer.foot_force_body(0).norm(), 0.0);
   CHECK_FALSE(observer.update(joints, Eigen::Vector3d(0.0, std::numeric_limits<double>::infinity(), 0.0), 1e-3));
-  CHECK_FALSE(observer.update(joints, kGravity, 0.0));  // no time passed
+  CHECK_FALSE(observer.update(joints, kGravity, 0.0));    // no time passed
+  CHECK_FALSE(observer.update(joints, kGravity, 0.005));  // K dt = 1: a late tick restarts it
+  CHECK_FALSE(observer.started());
 }
 
 TEST(LegForceObserver, ParametersThatAreNotAnObserverAreRefused) {

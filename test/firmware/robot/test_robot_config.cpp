@@ -147,6 +147,7 @@ TEST(RobotConfig, TheRobotsForceBalanceKnowsTheA1sLegsHaveMassAndFriction) {
   CHECK_TRUE(b.leg_links_have_mass);
   DOUBLES_EQUAL(13.74, b.robot_mass_kg, 1e-9);  // 6 kg trunk and four legs of 1.935 kg
   CHECK_TRUE(b.joint_friction_Nm > 0.0);
+  CHECK_TRUE(b.observer_gain_per_s > 0.0);  // the feet from the legs' momentum
 }
 
 TEST(RobotConfig, TheBoxHeightGoesIntoTheFirmwareConfig) {
