@@ -12,9 +12,10 @@ namespace locopush::loop {
 
 bool BoxLearning::configure(const BoxLearningParams& p, const control::BoxParams& told, double mocap_pos_sigma_m) {
   const BalanceModel& b = p.balance;
-  if (!(std::isfinite(b.robot_mass_kg) && std::isfinite(b.joint_friction_Nm) && std::isfinite(b.friction_rate_radps) &&
-        std::isfinite(b.observer_gain_per_s) && b.robot_mass_kg >= 0.0 && b.joint_friction_Nm >= 0.0 &&
-        b.friction_rate_radps > 0.0 && b.observer_gain_per_s >= 0.0)) {
+  // The observer checks its own gain, friction and rate.
+  if (!(std::isfinite(b.robot_mass_kg) && std::isfinite(b.observer_gain_per_s) && b.robot_mass_kg >= 0.0 &&
+        b.observer_gain_per_s >= 0.0) ||
+      (b.observer_gain_per_s > 0.0 && !(b.robot_mass_kg > 0.0))) {
     return false;
   }
   estimation::BoxParamsEstimatorParams e = p.estimator;
@@ -31,7 +32,7 @@ bool BoxLearning::configure(const BoxLearningParams& p, const control::BoxParams
     o.gain_per_s = b.observer_gain_per_s;
     o.joint_friction_Nm = b.joint_friction_Nm;
     o.friction_rate_radps = b.friction_rate_radps;
-    if (!b.leg_links_have_mass || !observer_.configure(o)) return false;
+    if (!observer_.configure(o)) return false;
   }
   params_ = p;
   observer_.reset();
@@ -60,7 +61,7 @@ void BoxLearning::on_tick(hal::TimeUs now_us, bool pushing, const hal::MotorStat
   bool valid = false;
   force_N_ = params_.balance.observer_gain_per_s > 0.0
                  ? observed_push_force(now_us, joints, robot, valid)
-                 : push_force_on_box(joints, gait, robot, params_.balance, robot_mass_kg, valid);
+                 : push_force_on_box(joints, gait, robot, robot_mass_kg, valid);
   // The model is the box's translation: a push near the face's edge spins the box (on a
   // recovery after a yank, 0.8 rad/s at the edge read as a 38 kg box for a 4.5 kg one).
   const bool central = head.known && std::fabs(head.across_m) <= params_.max_offset * d_max_m;
@@ -111,25 +112,15 @@ Eigen::Vector2d BoxLearning::observed_push_force(hal::TimeUs now_us, const hal::
 }
 
 Eigen::Vector2d push_force_on_box(const hal::MotorStates& joints, const control::GaitScheduler& gait,
-                                  const estimation::RobotEstimate& robot, const BalanceModel& model,
-                                  double srbd_mass_kg, bool& valid) {
+                                  const estimation::RobotEstimate& robot, double robot_mass_kg, bool& valid) {
   Eigen::Vector3d grf_body = Eigen::Vector3d::Zero();
   valid = robot.imu_valid;
-  const Eigen::Vector3d g_body = robot.R_world_body.transpose() * Eigen::Vector3d(0.0, 0.0, -model::kGravity_mps2);
-  const double rate_scale = 1.0 / model.friction_rate_radps;  // configure() refuses a rate <= 0
   for (int leg = 0; leg < hal::kNumLegs; ++leg) {
     if (!gait.in_stance(leg)) continue;
     const hal::JointState* j = &joints.joint[hal::kJointsPerLeg * leg];
     const Eigen::Vector3d q(j[0].q, j[1].q, j[2].q);
-    Eigen::Vector3d tau(j[0].tau, j[1].tau, j[2].tau);
-    const model::Leg l = static_cast<model::Leg>(leg);
-    if (model.leg_links_have_mass) tau += model::leg_gravity_torque(l, q, g_body);
-    if (model.joint_friction_Nm > 0.0) {
-      for (int k = 0; k < hal::kJointsPerLeg; ++k) {
-        tau(k) -= model.joint_friction_Nm * std::clamp(j[k].dq * rate_scale, -1.0, 1.0);
-      }
-    }
-    const Eigen::Matrix3d J = model::foot_jacobian(l, q);
+    const Eigen::Vector3d tau(j[0].tau, j[1].tau, j[2].tau);
+    const Eigen::Matrix3d J = model::foot_jacobian(static_cast<model::Leg>(leg), q);
     if (!(std::fabs(J.determinant()) > 1e-6)) {
       valid = false;
       continue;
@@ -137,8 +128,7 @@ Eigen::Vector2d push_force_on_box(const hal::MotorStates& joints, const control:
     // tau = J^T f_foot with f_foot the force the foot exerts on the ground = -grf.
     grf_body -= J.transpose().partialPivLu().solve(tau);
   }
-  const double mass_kg = model.robot_mass_kg > 0.0 ? model.robot_mass_kg : srbd_mass_kg;
-  const Eigen::Vector3d f = robot.R_world_body * grf_body - mass_kg * robot.accel_world_mps2;
+  const Eigen::Vector3d f = robot.R_world_body * grf_body - robot_mass_kg * robot.accel_world_mps2;
   if (!valid || !std::isfinite(f.x()) || !std::isfinite(f.y())) {
     valid = false;
     return Eigen::Vector2d::Zero();

@@ -37,23 +37,21 @@ inline estimation::BoxParamsEstimatorParams balance_estimator_params() {
 /// 1.9 kg each (`a1()`): every foot's force from its leg's momentum (an observer), and the
 /// robot's momentum its whole mass with the trunk plus the legs' motion relative to it.
 struct BalanceModel {
-  /// The whole robot's mass [kg]; 0 takes the SRBD's (RobotParams::mass_kg, legs lumped in).
+  /// The whole robot's mass with the legs' momentum [kg]; massless legs take the SRBD's
+  /// (RobotParams::mass_kg, legs lumped in).
   double robot_mass_kg = 0.0;
-  /// Subtract the generalised gravity of the leg's links (model::leg_gravity_torque).
-  bool leg_links_have_mass = false;
-  /// Each joint's dry friction [N m], against its measured rate; saturates from
-  /// friction_rate_radps up (a joint at rest holds anything within the friction: the torque
-  /// then counts in full).
+  /// 0: massless legs, the feet's forces from the stance motors' torques by statics. Above 0:
+  /// the A1's legs (model/a1_params.hpp), every foot's force from its leg's momentum
+  /// (estimation::LegForceObserver, this bandwidth [1/s]) and the legs' momentum relative to
+  /// the trunk in the balance.
+  double observer_gain_per_s = 0.0;
+  /// The observer's joints' dry friction [N m], against the measured rate; it saturates from
+  /// friction_rate_radps up.
   double joint_friction_Nm = 0.0;
   double friction_rate_radps = 0.1;
-  /// 0: the feet's forces from the motors' torques by statics, the gait's stance legs only.
-  /// Above 0: from each leg's momentum (estimation::LegForceObserver, this bandwidth [1/s]),
-  /// all four legs, and the legs' momentum relative to the trunk in the balance; needs
-  /// leg_links_have_mass.
-  double observer_gain_per_s = 0.0;
 
   static BalanceModel massless_legs() { return {}; }
-  static BalanceModel a1() { return {model::a1::kTotalMass_kg, true, model::a1::kJointFriction_Nm, 0.1, 200.0}; }
+  static BalanceModel a1() { return {model::a1::kTotalMass_kg, 200.0, model::a1::kJointFriction_Nm, 0.1}; }
 };
 
 struct BoxLearningParams {
@@ -109,14 +107,11 @@ class BoxLearning {
 /// The horizontal force the robot applies to the box now [N, world], from the trunk's force
 /// balance: m a = sum of the ground forces + the box's force on the head (horizontal: gravity
 /// has none), so the head pushes the box with sum(f) - m a. The ground forces are measured:
-/// each stance foot's from its motors' reported torques, f = -J^-T (tau + Q_g - tau_f), Q_g the
-/// leg's generalised gravity and tau_f its joints' friction when the model has them (the legs'
-/// inertia is neglected); a is the IMU's (gravity removed), m the model's robot mass
-/// (`srbd_mass_kg` when it gives none). The sum includes the head's tangential friction on the
+/// each stance foot's from its motors' reported torques, f = -J^-T tau (the legs' own inertia
+/// neglected, as the SRBD does); a is the IMU's (gravity removed), m the SRBD mass. The sum includes the head's tangential friction on the
 /// face. Zero when a stance leg's Jacobian is singular or a reading is not finite (the
 /// estimator then rejects the tick).
 Eigen::Vector2d push_force_on_box(const hal::MotorStates& joints, const control::GaitScheduler& gait,
-                                  const estimation::RobotEstimate& robot, const BalanceModel& model,
-                                  double srbd_mass_kg, bool& valid);
+                                  const estimation::RobotEstimate& robot, double robot_mass_kg, bool& valid);
 
 }  // namespace locopush::loop

@@ -191,21 +191,6 @@ Matrix3d link_inertia(Leg leg, int i) {
 
 }  // namespace
 
-Matrix3d leg_mass_matrix(Leg leg, const Vector3d& q_rad) {
-  const LegLinks L = leg_links(leg, q_rad);
-  Matrix3d M = a1::kRotorInertia_kgm2 * Matrix3d::Identity();
-  for (int i = 0; i < LegLinks::kLinks; ++i) {
-    Matrix3d Jv = Matrix3d::Zero(), Jw = Matrix3d::Zero();
-    for (int k = 0; k <= std::min(i, kJointsPerLeg - 1); ++k) {
-      Jv.col(k) = L.axis[k].cross(L.com[i] - L.origin[k]);
-      Jw.col(k) = L.axis[k];
-    }
-    const Matrix3d I = L.rotation[i] * link_inertia(leg, i) * L.rotation[i].transpose();
-    M += a1::kLinkMass_kg[i] * Jv.transpose() * Jv + Jw.transpose() * I * Jw;
-  }
-  return M;
-}
-
 LegMotion leg_motion(Leg leg, const LegLinks& L, const Vector3d& dq_radps) {
   LegMotion m;
   m.momentum = a1::kRotorInertia_kgm2 * dq_radps;

@@ -85,12 +85,9 @@ struct LegLinks {
 };
 LegLinks leg_links(Leg leg, const Eigen::Vector3d& q_rad);
 
-/// The leg's joint-space inertia with the trunk held still [kg m^2]: its links (the URDF's
-/// masses and inertias) and its rotors (a1::kRotorInertia_kgm2).
-Eigen::Matrix3d leg_mass_matrix(Leg leg, const Eigen::Vector3d& q_rad);
-
-/// A leg moving at dq relative to the trunk, from one leg_links: what leg_mass_matrix gives,
-/// without forming it.
+/// A leg moving at dq relative to the trunk (the trunk held still), from one leg_links: its
+/// links (the URDF's masses and inertias) and its rotors (a1::kRotorInertia_kgm2). The
+/// joint-space inertia M is never formed; momentum is M dq (column k of M for dq = e_k).
 struct LegMotion {
   Eigen::Vector3d momentum = Eigen::Vector3d::Zero();  ///< generalised momentum M dq [N m s]
   double kinetic_energy_J = 0.0;                       ///< 1/2 dq' M dq

@@ -22,6 +22,13 @@ const Eigen::Vector3d kGravity(0.0, 0.0, -9.81);
 
 Eigen::Vector3d stand_q(int leg) { return {0.05 * (leg % 2 == 0 ? 1.0 : -1.0), 0.8, -1.6}; }
 
+/// The leg's joint-space inertia, column k the momentum of a unit rate of joint k.
+Eigen::Matrix3d mass_matrix(model::Leg l, const Eigen::Vector3d& q) {
+  Eigen::Matrix3d M;
+  for (int k = 0; k < 3; ++k) M.col(k) = model::leg_motion(l, model::leg_links(l, q), Eigen::Vector3d::Unit(k)).momentum;
+  return M;
+}
+
 }  // namespace
 
 TEST_GROUP(LegForceObserver) {
@@ -73,7 +80,7 @@ TEST(LegForceObserver, ALegSwingingAsItsDynamicsSayReadsNoGroundForce) {
       Eigen::Vector3d a = qq, b = qq;
       a(k) += 1e-6;
       b(k) -= 1e-6;
-      g(k) = 0.5 * (v.dot(model::leg_mass_matrix(l, a) * v) - v.dot(model::leg_mass_matrix(l, b) * v)) / 2e-6;
+      g(k) = 0.5 * (v.dot(mass_matrix(l, a) * v) - v.dot(mass_matrix(l, b) * v)) / 2e-6;
     }
     return g;
   };
@@ -92,7 +99,7 @@ TEST(LegForceObserver, ALegSwingingAsItsDynamicsSayReadsNoGroundForce) {
     for (int s = 0; s < 10; ++s) {
       p += 1e-4 * (tau + model::leg_gravity_torque(l, q, kGravity) + energy_slope(q, dq));
       q += 1e-4 * dq;
-      dq = model::leg_mass_matrix(l, q).partialPivLu().solve(p);
+      dq = mass_matrix(l, q).partialPivLu().solve(p);
     }
     largest_speed = std::max(largest_speed, dq.norm());
   }

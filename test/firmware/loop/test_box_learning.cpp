@@ -94,9 +94,6 @@ TEST(BoxLearning, ABalanceModelThatIsNotARobotIsRefused) {
   bad = p;
   bad.balance.friction_rate_radps = 0.0;
   CHECK_FALSE(learning.configure(bad, told, 0.003));
-  bad = p;  // the legs' momentum needs legs of mass
-  bad.balance.leg_links_have_mass = false;
-  CHECK_FALSE(learning.configure(bad, told, 0.003));
   bad = p;
   bad.balance.observer_gain_per_s = 2000.0;  // K dt = 2 at 1 ms
   CHECK_FALSE(learning.configure(bad, told, 0.003));

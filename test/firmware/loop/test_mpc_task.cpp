@@ -146,43 +146,20 @@ TEST(MpcTask, ThePushOnTheBoxIsTheStanceFeetsMeasuredForcesLessTheTrunksInertia)
   for (int t = 0; t < 400; ++t) gait.advance(1e-3);  // the stand has settled: all feet down
   bool valid = false;
   const double m = config.robot.mass_kg;
-  const Eigen::Vector2d f = loop::push_force_on_box(joints, gait, robot, loop::BalanceModel::massless_legs(), m, valid);
+  const Eigen::Vector2d f = loop::push_force_on_box(joints, gait, robot, m, valid);
   CHECK_TRUE(valid);
   DOUBLES_EQUAL(12.0 + 9.0 + 4.0 + 6.0 - m * 0.5, f.x(), 1e-9);
   DOUBLES_EQUAL(-3.0 + 2.0 - 1.0 + 1.5 + m * 0.25, f.y(), 1e-9);
 
-  // The A1's legs: the motors also hold the links up and turn the joints against their
-  // friction. With that model the balance takes both off and finds the same ground forces;
-  // the whole robot's 13.74 kg move with the trunk.
-  hal::MotorStates a1_joints = joints;
-  const Eigen::Vector3d g_body = robot.R_world_body.transpose() * Eigen::Vector3d(0.0, 0.0, -model::kGravity_mps2);
-  for (int leg = 0; leg < 4; ++leg) {
-    hal::JointState* j = &a1_joints.joint[3 * leg];
-    const Eigen::Vector3d q(j[0].q, j[1].q, j[2].q);
-    const Eigen::Vector3d hold = -model::leg_gravity_torque(static_cast<model::Leg>(leg), q, g_body);
-    for (int k = 0; k < 3; ++k) {
-      j[k].dq = (k + leg) % 2 == 0 ? 0.8 : -0.6;  // beyond the friction's rate: it is at full strength
-      j[k].tau += hold(k) + (j[k].dq > 0.0 ? 1.0 : -1.0) * model::a1::kJointFriction_Nm;
-    }
-  }
-  const loop::BalanceModel a1 = loop::BalanceModel::a1();
-  const Eigen::Vector2d h = loop::push_force_on_box(a1_joints, gait, robot, a1, m, valid);
-  CHECK_TRUE(valid);
-  DOUBLES_EQUAL(12.0 + 9.0 + 4.0 + 6.0 - model::a1::kTotalMass_kg * 0.5, h.x(), 1e-9);
-  DOUBLES_EQUAL(-3.0 + 2.0 - 1.0 + 1.5 + model::a1::kTotalMass_kg * 0.25, h.y(), 1e-9);
-  // Read as massless legs, the same torques give another force.
-  const Eigen::Vector2d wrong = loop::push_force_on_box(a1_joints, gait, robot, loop::BalanceModel::massless_legs(), m, valid);
-  CHECK_TRUE((wrong - f).norm() > 1.0);
-
   // A torque reading that is not finite: no force.
   joints.joint[4].tau = std::numeric_limits<double>::quiet_NaN();
-  const Eigen::Vector2d g = loop::push_force_on_box(joints, gait, robot, loop::BalanceModel::massless_legs(), m, valid);
+  const Eigen::Vector2d g = loop::push_force_on_box(joints, gait, robot, m, valid);
   CHECK_FALSE(valid);
   DOUBLES_EQUAL(0.0, g.norm(), 0.0);
   // A straight leg (a singular Jacobian): no force either.
   joints.joint[4].tau = 0.0;
   joints.joint[5].q = 0.0;
   joints.joint[4].q = 0.0;
-  loop::push_force_on_box(joints, gait, robot, loop::BalanceModel::massless_legs(), m, valid);
+  loop::push_force_on_box(joints, gait, robot, m, valid);
   CHECK_FALSE(valid);
 }

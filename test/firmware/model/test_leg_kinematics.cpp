@@ -616,19 +616,21 @@ TEST(LegModelMemory, NoFunctionTouchesTheHeap) {
 }
 
 // ---- the legs' mass ------------------------------------------------------------------------------
-// leg_mass_matrix is checked against MuJoCo's (test_mujoco_plant); leg_motion must say the same
-// without forming it, and the links' masses must add up to the leg's.
+// leg_motion's inertia is checked against MuJoCo's (test_mujoco_plant); here its momentum and
+// energy must be one quadratic form, and the links' masses must add up to the leg's.
 
 TEST_GROUP(LegMass){};
 
-TEST(LegMass, TheMotionsMomentumAndEnergyAreThoseOfTheMassMatrix) {
+TEST(LegMass, TheMotionsMomentumAndEnergyAreOneSymmetricPositiveInertia) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> hip(-0.8, 0.8), thigh(-1.0, 4.1), calf(-2.69, -0.92), rate(-8.0, 8.0);
   for (int n = 0; n < 50; ++n) {
     const Leg leg = static_cast<Leg>(n % 4);
     const Vector3d q(hip(rng), thigh(rng), calf(rng)), dq(rate(rng), rate(rng), rate(rng));
-    const Matrix3d M = leg_mass_matrix(leg, q);
-    const LegMotion m = leg_motion(leg, leg_links(leg, q), dq);
+    const LegLinks L = leg_links(leg, q);
+    Matrix3d M;  // column k: the momentum of a unit rate of joint k
+    for (int k = 0; k < 3; ++k) M.col(k) = leg_motion(leg, L, Vector3d::Unit(k)).momentum;
+    const LegMotion m = leg_motion(leg, L, dq);
     CHECK_TRUE((m.momentum - M * dq).norm() < 1e-12 * (1.0 + (M * dq).norm()));
     DOUBLES_EQUAL(0.5 * dq.dot(M * dq), m.kinetic_energy_J, 1e-12);
     CHECK_TRUE(M.isApprox(M.transpose(), 1e-12));

@@ -144,7 +144,6 @@ TEST(RobotConfig, TheRobotsForceBalanceKnowsTheA1sLegsHaveMassAndFriction) {
   RobotConfig c;
   CHECK_TRUE(parse("path_file = p\n", c).ok());
   const loop::BalanceModel b = robot::firmware_config(c).box_learning.balance;
-  CHECK_TRUE(b.leg_links_have_mass);
   DOUBLES_EQUAL(13.74, b.robot_mass_kg, 1e-9);  // 6 kg trunk and four legs of 1.935 kg
   CHECK_TRUE(b.joint_friction_Nm > 0.0);
   CHECK_TRUE(b.observer_gain_per_s > 0.0);  // the feet from the legs' momentum

@@ -215,8 +215,9 @@ TEST(MujocoKinematics, TheLegsGravityTorquesAgreeWithMujocosAtAnyPoseAndTilt) {
   mj_deleteModel(m);
 }
 
-// The firmware's joint-space inertia of a leg (links and rotors) against MuJoCo's: the leg's
-// block of the full mass matrix, for random joint angles.
+// The firmware's joint-space inertia of a leg (links and rotors; model::leg_motion's momentum
+// of a unit rate of each joint) against MuJoCo's: the leg's block of the full mass matrix,
+// for random joint angles.
 TEST(MujocoKinematics, TheLegsInertiaAgreesWithMujocosMassMatrix) {
   char error[1000] = "";
   mjModel* m = mj_loadXML(default_a1_model_file().c_str(), nullptr, error, sizeof error);
@@ -235,7 +236,9 @@ TEST(MujocoKinematics, TheLegsInertiaAgreesWithMujocosMassMatrix) {
     mj_forward(m, d);
     mj_fullM(m, full.data(), d->qM);
     for (int leg = 0; leg < kLegs; ++leg) {
-      const Eigen::Matrix3d own = model::leg_mass_matrix(static_cast<model::Leg>(leg), q[leg]);
+      const model::Leg l = static_cast<model::Leg>(leg);
+      Eigen::Matrix3d own;  // column b: the momentum of a unit rate of joint b
+      for (int b = 0; b < 3; ++b) own.col(b) = model::leg_motion(l, model::leg_links(l, q[leg]), Eigen::Vector3d::Unit(b)).momentum;
       for (int a = 0; a < 3; ++a) {
         for (int b = 0; b < 3; ++b) {
           const int da = m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, mj::kJointNames[3 * leg + a])];
