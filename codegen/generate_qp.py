@@ -17,7 +17,10 @@ declared structure: a diagonal weight is a vector, a zero block is absent, a spa
 only its nonzeros), and the small structure-specialised kernels (straight-line code for D u,
 D'y and D'WD on the pattern, diagonal weight updates, and the products with A_k and B_k on
 their declared patterns, A_pattern and B_pattern, with the masks that check them). The interior-point algorithm itself is
-the hand-written template in mpc/riccati_ipm.hpp; docs/solver.md describes both.
+a hand-written template: mpc/riccati_ipm.hpp (the default, "method": "riccati"), or, for a
+stage with input bounds only and no cross terms, mpc/condensed_ipm.hpp ("method":
+"condensed": the states eliminated, the iterations on the inputs alone; no factor files).
+docs/solver.md describes them.
 
 Standard library only.
 """
@@ -30,6 +33,11 @@ import sys
 
 GENERATOR = "codegen/generate_qp.py"
 SIDES = ("none", "lower", "upper", "both")
+# The interior-point cores a spec can choose (solver.method), and their class templates.
+METHODS = {
+    "riccati": ("mpc/riccati_ipm.hpp", "RiccatiIpm"),
+    "condensed": ("mpc/condensed_ipm.hpp", "CondensedIpm"),
+}
 
 
 class SpecError(Exception):
@@ -121,6 +129,14 @@ def check_spec(spec):
                 "certificate_tolerance"):
         require(key in solver, "solver misses '%s'" % key)
     require(1 <= solver["max_iterations"] <= 1000, "max_iterations in 1..1000")
+    method = solver.get("method", "riccati")
+    require(method in METHODS, "solver.method: one of " + str(sorted(METHODS)))
+    if method == "condensed":
+        require(spec["rows"]["count"] == 0 and spec["terminal_rows"]["count"] == 0,
+                "solver.method condensed: input bounds only (no rows, no terminal rows)")
+        require(spec["weights"].get("S", "zero") == "zero", "solver.method condensed: S must be zero")
+        require(any(b != "none" for b in spec["input_bounds"]),
+                "solver.method condensed: at least one input bound")
     restart = solver.get("warm_restart_iterations", 0)
     require(isinstance(restart, int) and 0 <= restart < solver["max_iterations"],
             "warm_restart_iterations: 0 (never) or an iteration count below max_iterations")
@@ -207,10 +223,16 @@ class Stage:
             out.append((row, True))
         return out
 
+    @property
+    def method(self):
+        return self.spec["solver"].get("method", "riccati")
+
     def output_names(self):
         """Every file the generator writes for this stage, in a stable order."""
-        return (["%s_qp.hpp" % self.stem, "%s_qp.cpp" % self.stem] +
-                ["%s_qp_factor%d.cpp" % (self.stem, m) for m in self.free_counts])
+        names = ["%s_qp.hpp" % self.stem, "%s_qp.cpp" % self.stem]
+        if self.method == "riccati":
+            names += ["%s_qp_factor%d.cpp" % (self.stem, m) for m in self.free_counts]
+        return names
 
     def member(self, name, k="k"):
         return "p.%s[%s]" % (name, k) if self.varies.get(name, True) else "p.%s" % name
@@ -687,6 +709,19 @@ def kernels_dynamics(st):
     else:
         out.append("    core::mul_tn(%s, M, out);" % A)
     out.append("  }")
+    if st.method == "condensed":
+        # The condensing's propagation of B's columns through A': with a row-major M each
+        # row is one packet, so the sums run on packets, not on single entries.
+        out.append("  /// out = A'M by rows (for a row-major M: each row a packet).")
+        out.append("  template <class MM, class MO>")
+        out.append("  static void At_times_rows(const Problem& p, int k, const MM& M, MO& out) {")
+        if sparse_a:
+            out.append("    const MatXX& a = %s;" % A)
+            for c, rws in enumerate(st.A_cols()):
+                out.append("    out.row(%d) = %s;" % (c, sum_terms(["a(%d, %d) * M.row(%d)" % (r, c, r) for r in rws])))
+        else:
+            out.append("    out.noalias() = %s.transpose().lazyProduct(M);" % A)
+        out.append("  }")
     # y += B u
     out.append("  static void B_times_add(const Problem& p, int k, const VecU& u, VecX& y) {")
     if sparse_b:
@@ -861,7 +896,17 @@ def render(st, template_dir):
         "kernels_terminal": kernels_terminal(st),
         "workspace_budget": str(spec["workspace_budget_bytes"]),
         "input_groups": input_groups_block(st),
-        "factor_externs": "\n".join(factor_instantiation(st, m, True) for m in st.free_counts),
+        "factor_externs": ("// The Riccati step per free-input count, each defined in %s_qp_factor<M>.cpp.\n" % st.stem +
+                           "\n".join(factor_instantiation(st, m, True) for m in st.free_counts)
+                           if st.method == "riccati" else ""),
+        "core_header": METHODS[st.method][0],
+        "core_class": METHODS[st.method][1],
+        "core_description": (
+            "the algorithm is locopush::mpc::core::RiccatiIpm (mpc/riccati_ipm.hpp), run on\n"
+            "// the Structure kernels below" if st.method == "riccati" else
+            "the algorithm is locopush::mpc::core::CondensedIpm (mpc/condensed_ipm.hpp): the\n"
+            "// states are eliminated with the Structure kernels below and the iterations run on the\n"
+            "// inputs alone"),
     }
     def template(name):
         with open(os.path.join(template_dir, name), "r", encoding="utf-8") as f:
@@ -871,7 +916,7 @@ def render(st, template_dir):
         "%s_qp.cpp" % st.stem: template("qp.cpp.in").substitute(subs),
     }
     factor = template("qp_factor.cpp.in")
-    for m in st.free_counts:
+    for m in (st.free_counts if st.method == "riccati" else []):
         outputs["%s_qp_factor%d.cpp" % (st.stem, m)] = factor.substitute(
             subs, m=str(m), instantiation=factor_instantiation(st, m, False))
     assert sorted(outputs) == sorted(st.output_names())

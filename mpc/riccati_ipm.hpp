@@ -18,6 +18,8 @@
 // become constants that are checked once and dropped.
 #pragma once
 
+#include "mpc/ipm_common.hpp"
+#include "mpc/ipm_driver.hpp"
 #include "mpc/qp_types.hpp"
 #include "mpc/small_blas.hpp"
 
@@ -30,45 +32,11 @@
 
 namespace locopush::mpc::core {
 
-/// True when `v` (already known finite) bounds its side.
-constexpr bool is_bound(double v) { return v < kNoBound && v > -kNoBound; }
-
-constexpr double max_of(double a, double b) { return a > b ? a : b; }
-constexpr double min_of(double a, double b) { return a < b ? a : b; }
-
-/// True when every one of the n values is finite. Looks only at the bits (an exponent field
-/// of all ones is Inf or NaN), so it raises no floating-point flag and vectorises.
-inline bool all_finite(const double* v, int n) {
-  std::uint64_t bad = 0;
-  for (int i = 0; i < n; ++i) {
-    std::uint64_t bits;
-    std::memcpy(&bits, v + i, sizeof bits);
-    // The exponent field plus one at its lowest bit carries into the top bit exactly when
-    // the field is all ones.
-    bad |= (bits & 0x7FF0000000000000u) + 0x0010000000000000u;
-  }
-  return (bad >> 63) == 0;
-}
-
-template <class Derived>
-bool all_finite(const Eigen::PlainObjectBase<Derived>& m) {
-  return all_finite(m.data(), static_cast<int>(m.size()));
-}
-
-/// Phases of a solve, for the benchmark's optional time breakdown. A program built with
-/// LOCOPUSH_QP_PROFILE defined provides profile_phase() and is told when each phase starts;
-/// in every other build the calls compile to nothing.
-enum class Phase : std::uint8_t { Setup, Residuals, Factorisation, BackSubstitution, StepLength };
-constexpr int kPhaseCount = 5;
-
-#ifdef LOCOPUSH_QP_PROFILE
-void profile_phase(Phase phase);
-#else
-inline void profile_phase(Phase) {}
-#endif
-
 template <class St>
-class RiccatiIpm {
+class RiccatiIpm : public IpmDriver<RiccatiIpm<St>, St> {
+  using Base = IpmDriver<RiccatiIpm<St>, St>;
+  friend Base;
+
  public:
   using Structure = St;
   static constexpr int N = St::N;
@@ -96,53 +64,17 @@ class RiccatiIpm {
   using MatXU = Eigen::Matrix<double, NX, NU>;
   using MatUU = Eigen::Matrix<double, NU, NU, (NU == 1 ? Eigen::ColMajor : Eigen::RowMajor)>;
 
-  /// Solves `p`. With a warm start, the previous solution held in this object is the
-  /// starting point (after a failed or rejected solve the next one starts cold).
-  /// Equivalent to begin(p, options) and iterate(p, cap).
-  QpResult solve(const Problem& p, const QpOptions& options);
-
-  /// A solve in slices (the executive gives each frame a fixed number of iterations):
-  /// begin() checks the data, reads the structure and places the starting point; iterate()
-  /// then runs at most `max_steps` Newton steps and says whether the solve has ended. `p`
-  /// must stay unchanged until it has. begin() returns false when the solve ended at once
-  /// (rejected data); result() is the outcome once ended, and iterate() after the end does
-  /// nothing. The iterates are the same as one solve()'s whatever the slicing.
-  bool begin(const Problem& p, const QpOptions& options);
-  bool iterate(const Problem& p, int max_steps);
-  bool in_progress() const { return in_progress_; }
-  const QpResult& result() const { return result_; }
-  int iterations_so_far() const { return it_; }
-
+  // solve(), begin() / iterate() (slices), result(), the cap path: IpmDriver's.
   const VecX& state(int k) const { return x_[k]; }  ///< x_k, k = 0..N
   const VecU& input(int k) const { return u_[k]; }  ///< u_k, k = 0..N-1 (fixed inputs included)
-  int free_inputs(int k) const { return m_[k]; }    ///< m_k of the last solve
-
-  /// The worst-case path, for the WCET report: every solve runs all of its capped iterations.
-  /// Convergence and the divergence test are not checked, and the centring keeps the mean
-  /// complementarity at least kCapPathMuFloor times its starting value, so the iterate never
-  /// breaks down (a pivot or a certificate ending the solve early); every iteration does the
-  /// same work as a normal one, predictor and corrector included. Solves end IterationCap
-  /// (or PrimalInfeasible, when the certificate at the cap holds).
-  void set_cap_path(bool on) { cap_path_ = on; }
-  bool cap_path() const { return cap_path_; }
-  static constexpr double kCapPathMuFloor = 1e-6;
-  /// A warm-started solve that still has more than this fraction of its starting mean
-  /// complementarity after St::kWarmRestartIterations iterations restarts cold.
-  static constexpr double kWarmRestartProgress = 0.1;
 
  private:
-  enum class Rhs : std::uint8_t { Affine, Corrector };
-
-  struct Measures {
-    double stationarity = 0.0;
-    double primal = 0.0;
-    double mu = 0.0;
-    double gradient_scale = 0.0;  ///< largest cost-gradient or constraint-force entry
-    double primal_scale = 0.0;    ///< largest |x|, |u|
-    double dual_max = 0.0;        ///< largest |lambda|, z
-    double ray_stationarity = 0.0;  ///< constraint part of stationarity (no cost terms)
-    double objective = 0.0;         ///< the cost at the iterate, from the gradients
-  };
+  using typename Base::Measures;
+  using typename Base::Rhs;
+  using Base::is_free_;
+  using Base::m_;
+  using Base::n_active_;
+  using Base::warm_valid_;
 
   // ---- sides: one-sided inequalities "value - lower >= 0" or "upper - value >= 0" ----
   static constexpr int side_count(int k) { return k < N ? NS : NSN; }
@@ -159,16 +91,29 @@ class RiccatiIpm {
     return j < NC ? St::row_upper(p, k, j) : St::input_upper(p, k, j - NC);
   }
 
+  // ---- the driver's hooks (mpc/ipm_driver.hpp) ----
   QpStatus setup(const Problem& p);
+  void prepare(const Problem&) {}
   void start_cold(const Problem& p);
   void start_warm(const Problem& p, double shift, bool pattern_changed,
                   const bool (&was_free)[N][NU], bool (&newly_free)[N][NU]);
-  static double cold_input(double lo, double hi, bool fixed);
+  Measures evaluate(const Problem& p);
+  bool factorise(const Problem& p);
+  void direction(const Problem& p, Rhs mode, double sigma_mu) {
+    build_rhs(p, mode, sigma_mu);
+    back_substitute(p);
+    side_directions(p);
+  }
+  double max_step(double fraction) const;
+  double mu_after(double alpha) const;
+  void take_step(const Problem& p, double alpha);
+  bool infeasibility_certificate(const Problem& p, const Measures& m);
+  double objective_at_end(const Problem& p) const { return objective(p); }
+
+  // ---- the pieces ----
   void place_slacks(const Problem& p, double floor, double mu0, bool keep_duals,
                     const bool (*newly_free)[NU] = nullptr);
   void extended_rows(const Problem& p, int k, const VecX& x, const VecU& u, double* v) const;
-  Measures evaluate(const Problem& p);
-  bool factorise(const Problem& p);
   template <int M>
   bool factor_step(const Problem& p, int k, const MatXX& Pn, MatXX& Pk, bool need_p);
   template <std::size_t... Ms>
@@ -183,10 +128,6 @@ class RiccatiIpm {
   template <std::size_t... Ms>
   void substitute_dispatch(const Problem& p, int k, VecX* pn, std::index_sequence<Ms...>);
   void side_directions(const Problem& p);
-  double max_step(double fraction) const;
-  double mu_after(double alpha) const;
-  void take_step(const Problem& p, double alpha);
-  bool infeasibility_certificate(const Problem& p, const Measures& m);
   double objective(const Problem& p) const;
 
   // One inequality side: slack s >= 0 and multiplier z >= 0 of "value - lower - s = 0" or
@@ -213,7 +154,6 @@ class RiccatiIpm {
   template <int A, int M>
   static void solve_yt_column(Eigen::Matrix<double, NX, M>& Yt, const Eigen::Matrix<double, M, M>& L,
                               const double* inv_pivot);
-  static bool dynamics_follow_pattern(const Problem& p);
 
   // ---- iterate (kept between solves for the warm start) ----
   VecX x_[N + 1];
@@ -223,7 +163,6 @@ class RiccatiIpm {
   Side side_N_[kSideStoreN];
   bool active_[N][kSideStore];
   bool active_N_[kSideStoreN];
-  bool warm_valid_ = false;
 
   // ---- Newton step ----
   VecX dx_[N + 1];
@@ -243,187 +182,20 @@ class RiccatiIpm {
   VecU v_[N];   ///< L^{-1} (r + B'h), first m_k entries
   MatXX P_[2];  ///< cost-to-go Hessians, rolling over two steps
 
-  // ---- state of the solve in progress (begin / iterate) ----
-  QpResult result_{};
-  Measures meas_{};  ///< residuals of the current iterate
-  int it_ = 0;
-  int cap_ = 0;
-  double mu_start_ = 0.0;  ///< mean complementarity of the starting point
-  bool in_progress_ = false;
-  bool evaluated_ = false;  ///< meas_ holds the residuals of the current iterate
-  bool cap_path_ = false;
-  bool warm_started_ = false;  ///< the solve in progress started warm and has not restarted
-  bool finish(const Problem& p, QpStatus status);
-
-  // ---- structure of this solve ----
+  // ---- structure of this solve (is_free_, m_, n_active_: the driver's) ----
   std::int8_t free_[N][NU];
-  std::int8_t m_[N];
-  bool is_free_[N][NU];
-  int n_active_ = 0;
 };
 
 // ======================================================================================
 // Implementation
 // ======================================================================================
 
-template <class St>
-QpResult RiccatiIpm<St>::solve(const Problem& p, const QpOptions& options) {
-  if (begin(p, options)) iterate(p, St::kMaxIterations);
-  return result_;
-}
-
-template <class St>
-bool RiccatiIpm<St>::begin(const Problem& p, const QpOptions& options) {
-  profile_phase(Phase::Setup);
-  in_progress_ = false;
-  evaluated_ = false;
-  it_ = 0;
-  result_ = QpResult{};
-  if (!St::all_finite(p) || !std::isfinite(options.shift_steps)) {
-    warm_valid_ = false;
-    result_.status = QpStatus::BadInput;
-    return false;
-  }
-  bool warm = options.warm_start == WarmStart::Warm && warm_valid_;
-  bool was_free[N][NU];
-  if (warm) {
-    for (int k = 0; k < N; ++k) {
-      for (int i = 0; i < NU; ++i) was_free[k][i] = is_free_[k][i];
-    }
-  }
-  const QpStatus setup_status = setup(p);
-  if (setup_status != QpStatus::Solved) {
-    warm_valid_ = false;
-    result_.status = setup_status;
-    return false;
-  }
-  double shift = options.shift_steps;  // finite: checked above
-  if (shift < 0.0) shift = 0.0;
-  if (shift > 1.0) shift = 1.0;
-  // Inputs free now that were fixed in the previous solve (one step later when the warm
-  // start shifts by about one step; the repeated last step compares with itself). Their
-  // previous values and the multipliers of the rows they enter belong to another active set.
-  bool newly_free[N][NU];
-  bool pattern_changed = false;
-  if (warm) {
-    const int offset = shift >= 0.5 ? 1 : 0;
-    for (int k = 0; k < N; ++k) {
-      const int kp = k + offset < N ? k + offset : N - 1;
-      for (int i = 0; i < NU; ++i) {
-        newly_free[k][i] = is_free_[k][i] && !was_free[kp][i];
-        if (is_free_[k][i] != was_free[kp][i]) pattern_changed = true;
-      }
-    }
-    if (pattern_changed && options.on_new_contacts == NewContacts::Cold) warm = false;
-  }
-  if (warm) {
-    start_warm(p, shift, pattern_changed, was_free, newly_free);
-  } else {
-    start_cold(p);
-  }
-  warm_started_ = warm;
-  cap_ = options.max_iterations;
-  if (cap_ > St::kMaxIterations) cap_ = St::kMaxIterations;
-  if (cap_ < 0) cap_ = 0;
-  mu_start_ = -1.0;  // set by the first evaluation
-  in_progress_ = true;
-  return true;
-}
-
-template <class St>
-bool RiccatiIpm<St>::finish(const Problem& p, QpStatus status) {
-  result_.status = status;
-  result_.iterations = it_;
-  result_.residuals.stationarity = meas_.stationarity;
-  result_.residuals.primal = meas_.primal;
-  result_.residuals.complementarity = meas_.mu;
-  result_.objective = objective(p);
-  warm_valid_ = (status == QpStatus::Solved || status == QpStatus::IterationCap);
-  in_progress_ = false;
-  return true;
-}
-
-template <class St>
-bool RiccatiIpm<St>::iterate(const Problem& p, int max_steps) {
-  if (!in_progress_) return true;
-  int steps = 0;
-  for (;;) {  // bounded: each pass takes a step, at most max_steps of them, and it_ <= cap_
-    if (!evaluated_) {
-      profile_phase(Phase::Residuals);
-      meas_ = evaluate(p);
-      evaluated_ = true;
-      if (mu_start_ < 0.0) mu_start_ = meas_.mu;
-      // Converged: stationarity relative to the size of the gradients, primal residuals
-      // relative to the size of the iterate, and a duality gap (n mu) relative to the cost.
-      QpResiduals& tol = result_.tolerances;
-      tol.stationarity = St::kTolStationarity * (1.0 + meas_.gradient_scale);
-      tol.primal = St::kTolPrimal * (1.0 + meas_.primal_scale);
-      tol.complementarity = St::kTolGap * (1.0 + std::fabs(meas_.objective)) / (n_active_ > 0 ? n_active_ : 1);
-      if (!cap_path_) {
-        if (meas_.stationarity <= tol.stationarity && meas_.primal <= tol.primal && meas_.mu <= tol.complementarity) {
-          return finish(p, QpStatus::Solved);
-        }
-        if (meas_.dual_max > St::kDualDivergence * (1.0 + meas_.gradient_scale) && infeasibility_certificate(p, meas_)) {
-          return finish(p, QpStatus::PrimalInfeasible);
-        }
-      }
-      if (it_ >= cap_) {
-        return finish(p, infeasibility_certificate(p, meas_) ? QpStatus::PrimalInfeasible : QpStatus::IterationCap);
-      }
-      // A warm start can stall: a step's input jumps between its two bounds on every
-      // iteration, both multipliers large, and the mean complementarity stays put while the
-      // other residuals are met (docs/solver.md, "Warm restart"). Past the spec's count, a
-      // solve whose mean complementarity has not fallen to kWarmRestartProgress of its start
-      // restarts cold, once, its iterations still counted against the same cap. Not on the
-      // cap path, whose every iteration must be a plain one.
-      if (warm_started_ && !cap_path_ && St::kWarmRestartIterations > 0 && it_ >= St::kWarmRestartIterations &&
-          meas_.mu > kWarmRestartProgress * mu_start_) {
-        warm_started_ = false;
-        start_cold(p);
-        evaluated_ = false;
-        continue;  // at most once per solve: warm_started_ stays false until the next begin()
-      }
-    }
-    if (steps >= max_steps) return false;
-    const Measures& m = meas_;
-    profile_phase(Phase::Factorisation);
-    if (!factorise(p)) return finish(p, QpStatus::NumericalFailure);
-    // Predictor (affine-scaling) direction.
-    profile_phase(Phase::BackSubstitution);
-    build_rhs(p, Rhs::Affine, 0.0);
-    back_substitute(p);
-    side_directions(p);
-    profile_phase(Phase::StepLength);
-    if (n_active_ > 0) {
-      const double mu_aff = mu_after(max_step(1.0));
-      double ratio = m.mu > 0.0 ? mu_aff / m.mu : 0.0;
-      if (ratio > 1.0) ratio = 1.0;
-      double sigma_mu = ratio * ratio * ratio * m.mu;
-      if (cap_path_) sigma_mu = max_of(sigma_mu, kCapPathMuFloor * mu_start_);
-      // Corrector: centring plus the second-order term of the predictor.
-      profile_phase(Phase::BackSubstitution);
-      build_rhs(p, Rhs::Corrector, sigma_mu);
-      back_substitute(p);
-      side_directions(p);
-      profile_phase(Phase::StepLength);
-    }
-    double tau = 1.0 - m.mu;  // fraction to the boundary, tends to 1 as mu -> 0
-    if (tau < St::kFractionToBoundary) tau = St::kFractionToBoundary;
-    if (tau > 0.999999) tau = 0.999999;
-    const double alpha = n_active_ > 0 ? max_step(tau) : 1.0;
-    take_step(p, alpha);
-    ++it_;
-    ++steps;
-    evaluated_ = false;
-  }
-}
-
 // ---- setup: free inputs, dropped rows, bound consistency, side activity ----------------
 
 template <class St>
 QpStatus RiccatiIpm<St>::setup(const Problem& p) {
   // A nonzero where the spec declares A_k or B_k zero breaks the structure the products use.
-  if (!dynamics_follow_pattern(p)) return QpStatus::BadInput;
+  if (!dynamics_follow_pattern<St>(p)) return QpStatus::BadInput;
   // Contradictory bounds first: they make the problem infeasible whatever the structure.
   for (int k = 0; k <= N; ++k) {
     const int rows = k < N ? kExtRows : NCN;
@@ -512,17 +284,6 @@ QpStatus RiccatiIpm<St>::setup(const Problem& p) {
 
 // ---- starting points ---------------------------------------------------------------------
 
-// The cold value of one input: its fixed value, the middle of two bounds, or 1 inside a
-// single bound (0 when unbounded).
-template <class St>
-double RiccatiIpm<St>::cold_input(double lo, double hi, bool fixed) {
-  if (fixed) return lo;
-  if (is_bound(lo) && is_bound(hi)) return 0.5 * (lo + hi);
-  if (is_bound(lo) && lo >= 0.0) return lo + 1.0;
-  if (is_bound(hi) && hi <= 0.0) return hi - 1.0;
-  return 0.0;
-}
-
 template <class St>
 void RiccatiIpm<St>::start_cold(const Problem& p) {
   x_[0] = St::x0(p);
@@ -580,20 +341,7 @@ void RiccatiIpm<St>::start_warm(const Problem& p, double shift, bool pattern_cha
     for (int k = 1; k < N; ++k) lam_[k] = keep * lam_[k] + shift * lam_[k + 1];
   }
   x_[0] = St::x0(p);
-  for (int k = 0; k < N; ++k) {
-    for (int i = 0; i < NU; ++i) {
-      const double lo = St::input_lower(p, k, i);
-      const double hi = St::input_upper(p, k, i);
-      double v = u_[k](i);
-      if (!is_free_[k][i] || newly_free[k][i]) {
-        v = cold_input(lo, hi, !is_free_[k][i]);
-      } else {
-        if (is_bound(lo) && v < lo) v = lo;
-        if (is_bound(hi) && v > hi) v = hi;
-      }
-      u_[k](i) = v;
-    }
-  }
+  this->place_warm_inputs(p, newly_free, u_);
   // After a change of pattern the solution moves further than between two solves of one
   // pattern (tens of newtons on every step): the start keeps the primal point but stands
   // further from the boundary, at the spec's new_contacts slack floor and mu.
@@ -908,33 +656,6 @@ EIGEN_ALWAYS_INLINE void RiccatiIpm<St>::solve_yt_column(Eigen::Matrix<double, N
     const VecX y = Yt.col(A) - Yt.template leftCols<A>().lazyProduct(L.row(A).template head<A>().transpose());
     Yt.col(A) = y * inv_pivot[A];
   }
-}
-
-// True when A_k and B_k have no nonzero outside their declared patterns (always for dense).
-// Works on the bits (all but the sign: -0.0 is a zero too) with the generated masks, which
-// are laid out like Eigen's column-major storage, so the loop vectorises.
-template <class St>
-bool RiccatiIpm<St>::dynamics_follow_pattern(const Problem& p) {
-  std::uint64_t outside = 0;
-  for (int k = 0; k < N; ++k) {
-    if constexpr (St::kSparseA) {
-      const double* a = St::A(p, k).data();
-      for (int i = 0; i < NX * NX; ++i) {
-        std::uint64_t bits;
-        std::memcpy(&bits, a + i, sizeof bits);
-        outside |= bits & St::kAOutside[i];
-      }
-    }
-    if constexpr (St::kSparseB) {
-      const double* b = St::B(p, k).data();
-      for (int i = 0; i < NX * NU; ++i) {
-        std::uint64_t bits;
-        std::memcpy(&bits, b + i, sizeof bits);
-        outside |= bits & St::kBOutside[i];
-      }
-    }
-  }
-  return outside == 0;
 }
 
 // ---- right-hand sides and back-substitution ------------------------------------------------

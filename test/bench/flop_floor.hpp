@@ -16,6 +16,11 @@
 // of a horizon step at the stage's own sizes (nx x nx times nx x nu, the rank-nu update of
 // an nx x nx lower triangle, nx x nx times a vector), with the same kernels the solver uses,
 // in flops per microsecond. floor = flops / throughput.
+//
+// For a stage solved by core::CondensedIpm (mpc/condensed_ipm.hpp) an iteration is a dense
+// one on the N nu inputs: condensed_iteration_flops() and condensed_kernel_throughput() are
+// the same two figures for it (the condensing itself, once per solve, is the fit's fixed
+// part).
 #pragma once
 
 #include "mpc/small_blas.hpp"
@@ -89,6 +94,52 @@ long iteration_flops(const int* m, const int* free_col_rows) {
     f += 2 * a + 2 * b_all + 2 * a + 2 * b_all + 4 * n + 4 * St::nu;
   }
   return f;
+}
+
+/// Flops of one iteration of core::CondensedIpm with `nv` free inputs: the Cholesky factor
+/// of H + D (nv^3 / 3), H w (2 nv^2), and two directions, each a forward and a backward
+/// solve with the factor (2 nv^2). The O(nv) work on the bounds is left out.
+constexpr long condensed_iteration_flops(long nv) { return nv * nv * nv / 3 + 2 * nv * nv + 2 * 2 * nv * nv; }
+
+/// Flops per microsecond of this core on CondensedIpm's kernels at the stage's sizes: the
+/// factorisation's nu x nu block updates over an (N nu)^2 matrix and its product with a
+/// vector.
+template <class St>
+double condensed_kernel_throughput() {
+  constexpr int kNu = St::nu;
+  constexpr int kNv = St::N * St::nu;
+  using MatVV = Eigen::Matrix<double, kNv, kNv>;
+  using VecV = Eigen::Matrix<double, kNv, 1>;
+  using MatUU = Eigen::Matrix<double, kNu, kNu>;
+  MatVV L = MatVV::Identity();
+  for (int j = 0; j < kNv; ++j) {
+    for (int i = 0; i < kNv; ++i) L(i, j) += 1e-3 * (i + 2 * j);
+  }
+  VecV w = VecV::Constant(1.0);
+  VecV y = VecV::Zero();
+  constexpr int kBlocks = (St::N - 1) * St::N / 2;  // the trailing lower blocks after column 0
+  constexpr long kFlopsPerRound = 2L * kNu * kNu * kNu * kBlocks + 2L * kNv * kNv;
+  constexpr int kRounds = 20000;
+  double best_us = 1e300;
+  for (int pass = 0; pass < 5; ++pass) {
+    const auto start = std::chrono::steady_clock::now();
+    for (int r = 0; r < kRounds; ++r) {
+      for (int c = 1; c < St::N; ++c) {
+        const MatUU Lca_t = L.template block<kNu, kNu>(c * kNu, 0).transpose();
+        for (int b = c; b < St::N; ++b) {
+          L.template block<kNu, kNu>(b * kNu, c * kNu).noalias() -=
+              1e-9 * L.template block<kNu, kNu>(b * kNu, 0).lazyProduct(Lca_t);
+        }
+      }
+      y.noalias() = L * w;
+      // Feed the results back so that no round can be hoisted or dropped.
+      w(r % kNv) = 1e-6 * y(0) + 1.0;
+      asm volatile("" : : "r"(L.data()), "r"(y.data()) : "memory");
+    }
+    const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+    if (us < best_us) best_us = us;
+  }
+  return static_cast<double>(kFlopsPerRound) * kRounds / best_us;
 }
 
 /// Flops per microsecond of this core on the solver's own kernels at the stage's sizes.

@@ -41,6 +41,7 @@
 #include <fstream>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace mpc = locopush::mpc;
@@ -184,8 +185,29 @@ double percentile(std::vector<double> v, double q) {
   return v[std::min(i, v.size() - 1)];
 }
 
-template <class St>
+template <class Workspace>
+constexpr bool kIsCondensed = std::is_same_v<Workspace, mpc::core::CondensedIpm<typename Workspace::Structure>>;
+
+/// This core's throughput on the kernels of the stage's solver (flops per microsecond).
+template <class Workspace>
+double kernel_throughput() {
+  if constexpr (kIsCondensed<Workspace>) {
+    return locopush::bench::condensed_kernel_throughput<typename Workspace::Structure>();
+  } else {
+    return locopush::bench::small_kernel_throughput<typename Workspace::Structure>();
+  }
+}
+
+template <class Workspace>
 long problem_iteration_flops(const t::OcpProblem& p) {
+  using St = typename Workspace::Structure;
+  if constexpr (kIsCondensed<Workspace>) {
+    long nv = 0;
+    for (int k = 0; k < St::N; ++k) {
+      for (int i = 0; i < St::nu; ++i) nv += p.lbu[k](i) == p.ubu[k](i) ? 0 : 1;
+    }
+    return locopush::bench::condensed_iteration_flops(nv);
+  }
   int m[St::N];
   int rows[St::N];
   for (int k = 0; k < St::N; ++k) {
@@ -202,8 +224,7 @@ long problem_iteration_flops(const t::OcpProblem& p) {
 
 template <class Problem, class Workspace, class Convert>
 bool run(const Options& o, const std::vector<t::OcpProblem>& sequence, Convert convert, Figures& f) {
-  using St = typename Workspace::Structure;
-  for (const t::OcpProblem& p : sequence) f.flops_per_iteration.push_back(problem_iteration_flops<St>(p));
+  for (const t::OcpProblem& p : sequence) f.flops_per_iteration.push_back(problem_iteration_flops<Workspace>(p));
   std::vector<std::unique_ptr<Problem>> problems;
   for (std::size_t i = 0; i < sequence.size(); ++i) {
     problems.push_back(std::make_unique<Problem>());
@@ -335,8 +356,8 @@ int main(int argc, char** argv) {
   // core reaches on the stage's own small products. The fit time = fixed + ratio * floor over
   // the solves that iterated gives the cost per iteration relative to the floor (ratio) and
   // the cost of a solve that no iteration explains (setup, checks, the warm start).
-  const double throughput = o.stage == 1 ? locopush::bench::small_kernel_throughput<mpc::stage1::Structure>()
-                                         : locopush::bench::small_kernel_throughput<mpc::stage2::Structure>();
+  const double throughput = o.stage == 1 ? kernel_throughput<mpc::stage1::Workspace>()
+                                         : kernel_throughput<mpc::stage2::Workspace>();
   std::vector<double> floor_iteration_us;
   double sx = 0.0, sy = 0.0, sxx = 0.0, sxy = 0.0;
   int fitted = 0;

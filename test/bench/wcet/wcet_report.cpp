@@ -2239,7 +2239,7 @@ int main(int argc, char** argv) {
         << ", \"qp_fixed_us\": " << num(s->sweep.fixed_us) << ", \"largest_increment_us\": "
         << num(s->sweep.largest_increment_us) << ", \"problems\": " << s->sweep.problems
         << ", \"early_stops\": " << s->sweep.early_stops << ", \"iteration_us_per_problem\": [";
-      for (std::size_t k = 0; k < s->sweep.slopes.size(); ++k) j << (k ? ", " : "") << num(s->sweep.slopes[k], 2);
+      for (std::size_t k = 0; k < s->sweep.slopes.size(); ++k) j << (k ? ", " : "") << num(s->sweep.slopes[k], 3);
       {
         // The iteration's cost against the free inputs (stance feet): min and max per count.
         std::map<int, std::pair<double, double>> by;
