@@ -127,7 +127,7 @@ class CondensedIpm : public IpmDriver<CondensedIpm<St>, St> {
   void condense(const Problem& p);
   void place_slacks(const Problem& p, double floor, double mu0, bool keep_duals, const bool (*newly_free)[NU]);
   void mask_fixed(int r, int c, MatUU& S) const;
-  bool invert_pivot_block(int a);
+  bool invert_pivot_block(int a, const VecV& entry);
   void solve_factored(VecV& b) const;
   void simulate_states(const Problem& p);
 
@@ -411,11 +411,12 @@ bool CondensedIpm<St>::factorise(const Problem&) {
       }
     }
   }
+  const VecV entry = L_.diagonal();  // the pivots' floors are fractions of these
   for (int a = 0; a < N; ++a) {
     // Block LDL': the pivot block S_a = D_a keeps its inverse, the blocks below it become
     // W_ra = M_ra S_a^-1, and each trailing block loses W_ra M_ca'. No square root, and one
     // division per pivot, on the chain from one block column to the next.
-    if (!invert_pivot_block(a)) return false;
+    if (!invert_pivot_block(a, entry)) return false;
     const MatUU Sinv = L_.template block<NU, NU>(a * NU, a * NU);
     MatUU W[N];
     for (int r = a + 1; r < N; ++r) W[r].noalias() = L_.template block<NU, NU>(r * NU, a * NU).lazyProduct(Sinv);
@@ -442,15 +443,15 @@ void CondensedIpm<St>::mask_fixed(int r, int c, MatUU& S) const {
 
 // The pivot block a (symmetric, reduced by the block columns before it) replaced by its
 // inverse, from its own LDL' factors: unit lower U and pivots d, inverse U^-T diag(1/d) U^-1.
-// Each pivot must keep a fraction kPivotFloor of its entry, else the system is
-// (numerically) not positive definite.
+// Each pivot must keep a fraction kPivotFloor of its entry in H + D (`entry`, before any
+// reduction), else the system is (numerically) not positive definite.
 template <class St>
-EIGEN_ALWAYS_INLINE bool CondensedIpm<St>::invert_pivot_block(int a) {
+EIGEN_ALWAYS_INLINE bool CondensedIpm<St>::invert_pivot_block(int a, const VecV& entry) {
   MatUU S = L_.template block<NU, NU>(a * NU, a * NU);
   double inv_d[NU];
   for (int j = 0; j < NU; ++j) {
     const double d = S(j, j);  // reduced by the pivots before j in this block
-    if (!(d > St::kPivotFloor * std::fabs(L_(a * NU + j, a * NU + j)))) return false;
+    if (!(d > St::kPivotFloor * std::fabs(entry(a * NU + j)))) return false;
     inv_d[j] = 1.0 / d;
     for (int r = j + 1; r < NU; ++r) {
       const double u = S(r, j) * inv_d[j];  // U(r, j)

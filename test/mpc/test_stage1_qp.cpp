@@ -8,6 +8,9 @@
 
 #include "test/mpc/reference/ocp_text.hpp"
 
+#include <algorithm>
+#include <cfenv>
+#include <cmath>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -96,6 +99,67 @@ TEST(Stage1Qp, RejectsDynamicsWithANonzeroWhereTheSpecDeclaresAZero) {
   *problem = good;
   problem->A[7](6, 4) = -0.0;  // a negative zero is still a zero
   CHECK_TRUE(solve().status == QpStatus::Solved);
+}
+
+// The condensed solver keeps a fixed input (lbu == ubu) at its value: its row and column of
+// the Newton system are the identity's, and its cost enters the others' gradient. Fixing
+// inputs at random steps (inside their bounds, some at a bound) must still give the
+// reference's optimum, which treats them as equality constraints.
+TEST(Stage1Qp, FixedInputsMatchTheReference) {
+  int compared = 0;
+  for (int seed = 0; seed < 60; ++seed) {
+    t::OcpProblem o = stage1_problem(seed);
+    std::uint64_t bits = 0x9E3779B97F4A7C15ull * static_cast<std::uint64_t>(seed + 1);
+    int fixed = 0;
+    for (int k = 0; k < s1::N; ++k) {
+      for (int i = 0; i < s1::nu; ++i) {
+        bits ^= bits << 13;
+        bits ^= bits >> 7;
+        bits ^= bits << 17;
+        if (bits % 4 != 0) continue;  // about a quarter of the inputs
+        const double lo = o.lbu[k](i);
+        const double hi = o.ubu[k](i);
+        const double where = static_cast<double>((bits >> 8) % 5) / 4.0;  // 0, 1/4, ..., 1
+        const double v = lo + where * (hi - lo);
+        o.lbu[k](i) = v;
+        o.ubu[k](i) = v;
+        ++fixed;
+      }
+    }
+    if (fixed == 0) continue;
+    load(o);
+    const QpResult r = solve();
+    const t::ReferenceResult ref = t::solve_reference(o);
+    std::feclearexcept(FE_UNDERFLOW);  // the dense reference's, as in compare_with_reference
+    CHECK_TRUE(ref.status == t::RefStatus::Solved);
+    CHECK_EQUAL(int(QpStatus::Solved), int(r.status));
+    const double scale = std::max(1.0, std::fabs(ref.objective));
+    CHECK_TRUE(std::fabs(r.objective - ref.objective) <= t::kObjectiveTolerance * scale);
+    for (int k = 0; k < s1::N; ++k) {
+      for (int i = 0; i < s1::nu; ++i) {
+        if (o.lbu[k](i) == o.ubu[k](i)) {
+          DOUBLES_EQUAL(o.lbu[k](i), ws->input(k)(i), 0.0);
+        }
+      }
+      LONGS_EQUAL(s1::nu - ((o.lbu[k](0) == o.ubu[k](0)) + (o.lbu[k](1) == o.ubu[k](1))), ws->free_inputs(k));
+    }
+    ++compared;
+  }
+  CHECK_TRUE(compared >= 50);
+}
+
+// A negative input weight with the inputs unbounded makes the condensed Hessian indefinite:
+// a pivot fails, and the solve says so instead of stepping on.
+TEST(Stage1Qp, ReportsANonConvexInputWeightAsNumericalFailure) {
+  load(stage1_problem(5));
+  for (int k = 0; k < s1::N; ++k) {
+    problem->R[k] = -1e3 * problem->R[k].cwiseAbs() - s1::VecU::Constant(1e3);
+    problem->lbu[k][0] = -locopush::mpc::kNoBound;
+    problem->ubu[k][0] = locopush::mpc::kNoBound;
+  }
+  const QpResult r = solve();
+  CHECK_EQUAL(int(QpStatus::NumericalFailure), int(r.status));
+  for (int k = 0; k < s1::N; ++k) CHECK_TRUE(ws->input(k).allFinite());
 }
 
 TEST(Stage1Qp, NeverClaimsSolvedWhenTheIterationCapIsTooSmall) {
