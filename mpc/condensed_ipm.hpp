@@ -8,7 +8,7 @@
 // With w = (u_0, ..., u_{N-1}) and the states a function of w, the cost is
 //   J(w) = 1/2 w'H w + g'w + c0,
 // H dense (N nu)^2 and positive definite when R is. Each interior-point iteration then costs
-// one product H w, one Cholesky factorisation of H + D (D the barrier's diagonal) and two
+// one product H w, one block LDL' factorisation of H + D (D the barrier's diagonal) and two
 // pairs of triangular solves, against a Riccati recursion's pass over N steps of nx states:
 // for stage 1 (N = 10, nx = 7, nu = 2) a 20 x 20 system in place of ten 7-state steps.
 // docs/solver.md, "Stage 1: the condensed solver", has the numbers.
@@ -34,6 +34,7 @@
 #include "mpc/ipm_common.hpp"
 #include "mpc/ipm_driver.hpp"
 #include "mpc/qp_types.hpp"
+#include "mpc/small_blas.hpp"
 
 #include <Eigen/Core>
 
@@ -90,7 +91,6 @@ class CondensedIpm : public IpmDriver<CondensedIpm<St>, St> {
   static constexpr double kSign[2] = {1.0, -1.0};  ///< d(side value)/du: +1 lower, -1 upper
   struct Declared {
     bool side[2][NU > 0 ? NU : 1];
-    constexpr bool* operator[](int i) { return side[i]; }
     constexpr const bool* operator[](int i) const { return side[i]; }
   };
   static constexpr Declared declared_sides() {
@@ -125,7 +125,7 @@ class CondensedIpm : public IpmDriver<CondensedIpm<St>, St> {
 
   // ---- the pieces ----
   void condense(const Problem& p);
-  void place_slacks(const Problem& p, double floor, double mu0, bool keep_duals, const bool (*newly_free)[NU]);
+  void place_slacks(double floor, double mu0, bool keep_duals, const bool (*newly_free)[NU]);
   void mask_fixed(int r, int c, MatUU& S) const;
   bool invert_pivot_block(int a, const VecV& entry);
   void solve_factored(VecV& b) const;
@@ -141,9 +141,8 @@ class CondensedIpm : public IpmDriver<CondensedIpm<St>, St> {
   ArrV ds_[2];
   ArrV dz_[2];
   ArrV rs_[2];      ///< slack residuals
-  ArrV rc_[2];      ///< complementarity right-hand sides of the current direction
-  ArrV inv_s_[2];   ///< 1 / s and 1 / z (1 where z = 0) of the current iterate: one
-  ArrV inv_z_[2];   ///< division per side and iteration, the rest multiplies
+  ArrV inv_s_[2];   ///< 1 / s and 1 / z (1 where z = 0) of the current iterate: a division
+  ArrV inv_z_[2];   ///< each per side and iteration, the rest multiplies
   ArrV bound_[2];   ///< the bounds (0 where the mask is)
   ArrV mask_[2];    ///< 1 where the side takes part, else 0
   ArrV free_;       ///< 1 for a free input, 0 for a fixed one
@@ -154,10 +153,8 @@ class CondensedIpm : public IpmDriver<CondensedIpm<St>, St> {
   VecV g_;    ///< gradient of J at w = 0
   double c0_ = 0.0;  ///< J(0): the cost of the free response
   MatVV L_;   ///< block LDL' of H + D: W below the diagonal, the pivot blocks' inverses on it
-  VecV grad_;  ///< H w + g at the current iterate
   VecV r_;     ///< stationarity residual (free inputs; 0 on fixed ones)
   VecV dw_;    ///< Newton step
-  VecV rhs_;
 };
 
 // ======================================================================================
@@ -241,14 +238,11 @@ void CondensedIpm<St>::condense(const Problem& p) {
     if (j >= 1) {
       // P_j = Q_j + A_j' P_{j+1} A_j (lower triangle, then mirrored).
       MatXX M;
-      St::P_times_A(p, j, P, M);
-      MatXX Pj = MatXX::Zero();
-      St::add_state_weight(p, j, Pj);
-      St::add_At_M_lower(p, j, M, Pj);
-      for (int c = 1; c < NX; ++c) {
-        for (int r = 0; r < c; ++r) Pj(r, c) = Pj(c, r);
-      }
-      P = Pj;
+      St::P_times_A(p, j, P, M);  // M = P_{j+1} A_j: P is free again
+      P.setZero();
+      St::add_state_weight(p, j, P);
+      St::add_At_M_lower(p, j, M, P);
+      mirror_lower(P);
     }
   }
   // The blocks above the diagonal, row block i from the last but one backwards: every Y[j],
@@ -296,7 +290,7 @@ void CondensedIpm<St>::start_cold(const Problem& p) {
       u_[k](i) = cold_input(St::input_lower(p, k, i), St::input_upper(p, k, i), !is_free_[k][i]);
     }
   }
-  place_slacks(p, St::kColdSlackFloor, St::kColdMu, false, nullptr);
+  place_slacks(St::kColdSlackFloor, St::kColdMu, false, nullptr);
 }
 
 // As RiccatiIpm::start_warm without rows or states: the inputs and multipliers move `shift`
@@ -323,9 +317,9 @@ void CondensedIpm<St>::start_warm(const Problem& p, double shift, bool pattern_c
   }
   this->place_warm_inputs(p, newly_free, u_);
   if (pattern_changed) {
-    place_slacks(p, St::kNewContactsSlackFloor, St::kNewContactsMu, true, newly_free);
+    place_slacks(St::kNewContactsSlackFloor, St::kNewContactsMu, true, newly_free);
   } else {
-    place_slacks(p, St::kWarmSlackFloor, St::kWarmMu, true, newly_free);
+    place_slacks(St::kWarmSlackFloor, St::kWarmMu, true, newly_free);
   }
 }
 
@@ -333,9 +327,7 @@ void CondensedIpm<St>::start_warm(const Problem& p, double shift, bool pattern_c
 // so that s*z >= mu0, or set to mu0/s (cold). Inactive sides hold s = 1, z = 0; the sides of
 // a newly free input (when `newly_free` is given) start cold.
 template <class St>
-void CondensedIpm<St>::place_slacks(const Problem& p, double floor, double mu0, bool keep_duals,
-                                    const bool (*newly_free)[NU]) {
-  static_cast<void>(p);
+void CondensedIpm<St>::place_slacks(double floor, double mu0, bool keep_duals, const bool (*newly_free)[NU]) {
   for (int k = 0; k < N; ++k) {
     for (int i = 0; i < NU; ++i) {
       const int v = k * NU + i;
@@ -361,16 +353,16 @@ void CondensedIpm<St>::place_slacks(const Problem& p, double floor, double mu0, 
 // ---- residuals ---------------------------------------------------------------------------
 
 template <class St>
-typename CondensedIpm<St>::Measures CondensedIpm<St>::evaluate(const Problem& p) {
-  static_cast<void>(p);
+typename CondensedIpm<St>::Measures CondensedIpm<St>::evaluate(const Problem&) {
   Measures m;
   const auto wv = w();
-  grad_.noalias() = H_ * wv;
-  const ArrV hw = grad_.array();
-  grad_ += g_;
+  VecV grad;  // H w + g
+  grad.noalias() = H_ * wv;
+  const ArrV hw = grad.array();
+  grad += g_;
   // J(w) = 1/2 w'(H w + g) + 1/2 g'w + c0 (it scales the gap's tolerance; the objective
   // reported at the end is the cost of the simulated states, objective()).
-  m.objective = 0.5 * wv.dot(grad_) + 0.5 * g_.dot(wv) + c0_;
+  m.objective = 0.5 * wv.dot(grad) + 0.5 * g_.dot(wv) + c0_;
   for (int side = 0; side < 2; ++side) {
     rs_[side] = mask_[side] * (kSign[side] * (wv.array() - bound_[side]) - s_[side]);
     m.primal = max_of(m.primal, rs_[side].abs().maxCoeff());
@@ -379,7 +371,7 @@ typename CondensedIpm<St>::Measures CondensedIpm<St>::evaluate(const Problem& p)
   }
   const double sz = (s_[0] * z_[0] + s_[1] * z_[1]).sum();  // z = 0 on the sides not taking part
   const ArrV y = z_[1] - z_[0];  // the bounds' force on each input
-  r_.array() = free_ * (grad_.array() + y);
+  r_.array() = free_ * (grad.array() + y);
   m.stationarity = r_.array().abs().maxCoeff();
   // The scale of the sum's terms, as for a QP's relative tolerance: H w, g, the forces.
   m.gradient_scale = (free_ * hw.abs().max(g_.array().abs()).max(y.abs())).maxCoeff();
@@ -499,19 +491,19 @@ void CondensedIpm<St>::solve_factored(VecV& b) const {
 // then ds = rs + dw (lower) or rs - dw (upper) and dz = (rc - z ds) / s.
 template <class St>
 void CondensedIpm<St>::direction(const Problem&, Rhs mode, double sigma_mu) {
-  rhs_ = -r_;
+  ArrV rc[2];
+  dw_ = -r_;
   for (int side = 0; side < 2; ++side) {
-    rc_[side] = -s_[side] * z_[side];
-    if (mode == Rhs::Corrector) rc_[side] += sigma_mu * mask_[side] - ds_[side] * dz_[side];
+    rc[side] = -s_[side] * z_[side];
+    if (mode == Rhs::Corrector) rc[side] += sigma_mu * mask_[side] - ds_[side] * dz_[side];
     // The side's barrier term, with the sign of its value's derivative.
-    rhs_.array() += kSign[side] * (rc_[side] - z_[side] * rs_[side]) * inv_s_[side];
+    dw_.array() += kSign[side] * (rc[side] - z_[side] * rs_[side]) * inv_s_[side];
   }
   // Fixed inputs have rhs 0 and identity rows: their step is 0.
-  solve_factored(rhs_);
-  dw_ = rhs_;
+  solve_factored(dw_);
   for (int side = 0; side < 2; ++side) {
     ds_[side] = rs_[side] + kSign[side] * mask_[side] * dw_.array();
-    dz_[side] = (rc_[side] - z_[side] * ds_[side]) * inv_s_[side];
+    dz_[side] = (rc[side] - z_[side] * ds_[side]) * inv_s_[side];
   }
 }
 
