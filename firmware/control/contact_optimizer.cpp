@@ -224,9 +224,11 @@ PlanStatus ContactOptimizer<Qp>::solve(const BoxPlanarState& x0, const Reference
     s.vx_mps = x(S::vx);
     s.vy_mps = x(S::vy);
   }
+  // The solver meets its bounds to within its primal tolerance (a few 1e-9 after a long
+  // warm-started solve); the plan meets them exactly.
   for (int k = 0; k < N; ++k) {
-    plan.f_c_N[k] = workspace_.input(k)(Qp::Input::f_c);
-    plan.d_m[k] = workspace_.input(k)(Qp::Input::d);
+    plan.f_c_N[k] = std::clamp(workspace_.input(k)(Qp::Input::f_c), problem_.lbu[k][Qp::Input::f_c], problem_.ubu[k][Qp::Input::f_c]);
+    plan.d_m[k] = std::clamp(workspace_.input(k)(Qp::Input::d), problem_.lbu[k][Qp::Input::d], problem_.ubu[k][Qp::Input::d]);
   }
   plan.valid = true;
   last_ = plan;

@@ -52,16 +52,20 @@ inline constexpr int kPlanDelayTicks = kMpcPeriodTicks;
 // report measures them and checks them against these; docs/wcet.md), rounded up.
 inline constexpr int kStage1Cap = mpc::stage1::Structure::kMaxIterations;
 inline constexpr int kStage2Cap = mpc::stage2::Structure::kMaxIterations;
-inline constexpr std::uint32_t kStage1SetupUs = 40;      ///< reference, problem build, solver start
-inline constexpr std::uint32_t kStage1IterationUs = 4;   ///< one interior-point iteration
+/// Stage 1 on its condensed solver: the report measured a set-up of 4.5 us and a worst
+/// iteration of 0.97 us (bound 33.5 us for the cap path, 24 December 2026); the constants keep
+/// about twice that, as the robot's margin.
+inline constexpr std::uint32_t kStage1SetupUs = 20;      ///< reference, problem build, solver start
+inline constexpr std::uint32_t kStage1IterationUs = 2;   ///< one interior-point iteration
 inline constexpr std::uint32_t kStage2SetupUs = 40;      ///< input assembly, problem build, start
 /// One interior-point iteration: the WCET report's worst problem (those with all four feet in
-/// stance cost twice the trot's) measured 28.3 to 39.4 us over six full runs on the shared
-/// reference host, whose speed varies by a third from run to run; 36 is the most this table
-/// admits (frames 1 and 2: 260 + 12 x 36 = 692 us). docs/wcet.md has the figures.
-inline constexpr std::uint32_t kStage2IterationUs = 36;
+/// stance cost twice the trot's) measured 26.5 to 39.4 us over eight full runs on the shared
+/// reference host, whose speed varies by a third from run to run; 40 covers every one of them.
+/// With stage 1's smaller budget frame 0 takes 8 of the 30 iterations, frames 1 and 2 take 11:
+/// 260 + 80 + 40 + 8 x 40 = 700 us and 260 + 11 x 40 = 700 us. docs/wcet.md has the figures.
+inline constexpr std::uint32_t kStage2IterationUs = 40;
 /// Stage 2's iterations in each frame of the MPC period (frame 0 also runs stage 1 whole).
-inline constexpr std::array<int, kMpcPeriodTicks> kStage2SliceIterations = {6, 12, 12};
+inline constexpr std::array<int, kMpcPeriodTicks> kStage2SliceIterations = {8, 11, 11};
 
 inline constexpr std::uint32_t kStage1BudgetUs = kStage1SetupUs + kStage1Cap * kStage1IterationUs;
 constexpr std::uint32_t stage2_budget_us(std::uint32_t frame) {

@@ -2002,7 +2002,7 @@ int main(int argc, char** argv) {
 
   // ---- the solvers' set-up and bound ----
   // With instruction counts: one iteration's count (stage 1: its problem solved at k = cap and
-  // k = 0 in the driver; stage 2: the middle slice of each counted period, 12 whole iterations),
+  // k = 0 in the driver; stage 2: the middle slice of each counted period, kStage2SliceIterations[1] whole iterations),
   // the set-up's (the first frame's run less its iterations) and the end's (stage 2's last slice
   // less its iterations), timed at the worst iteration's rate. Without counts: the in-situ p99.
   if (cg.ran) {
@@ -2486,12 +2486,12 @@ int main(int argc, char** argv) {
         "cap path with the iteration cap set to k = 0..cap (the fastest of " << repeats << " solves per k): the worst "
         "problem's least-squares slope of T(k) is the worst iteration. The set-up is the task's work besides its "
         "iterations in its first frame (stage 1: reference, problem build, QP start and end; stage 2: input "
-        "assembly, problem build, QP start), the end stage 2's last slice does besides its 12 iterations (the last "
+        "assembly, problem build, QP start), the end stage 2's last slice does besides its " << loop::kStage2SliceIterations[kPeriod - 1] << " iterations (the last "
         "evaluation, the cap's check, the release). With instruction counts they are counted (a task's run less its "
-        "iterations' instructions: stage 2's middle slice is 12 whole iterations, stage 1's iteration is its "
+        "iterations' instructions: stage 2's middle slice is " << loop::kStage2SliceIterations[1] << " whole iterations, stage 1's iteration is its "
         "problem solved at k = cap less k = 0) and timed at the worst iteration's rate; in situ they are the same "
         "differences in time over the undisturbed cap-path solves (stage 1: the task less T(cap) - T(0) of its "
-        "problem re-solved; stage 2: the first slice less half the second, the last less the second). The bound "
+        "problem re-solved; stage 2: the first slice less " << loop::kStage2SliceIterations[0] << "/" << loop::kStage2SliceIterations[1] << " of the second, the last less the second). The bound "
         "takes the larger of the counted figure and the in-situ median (the set-up does not run at an iteration's "
         "rate); without counts, the in-situ 99th percentile, which on a shared machine is mostly noise. Set-up "
         "here: " << s1.setup_method << ".\n\n";
