@@ -226,9 +226,12 @@ PlanStatus ContactOptimizer<Qp>::solve(const BoxPlanarState& x0, const Reference
   }
   // The solver meets its bounds to within its primal tolerance (a few 1e-9 after a long
   // warm-started solve); the plan meets them exactly.
+  // A solved problem has lbu <= ubu (setup() reports contradictory bounds as infeasible).
+  constexpr int f_c = Qp::Input::f_c;
+  constexpr int d = Qp::Input::d;
   for (int k = 0; k < N; ++k) {
-    plan.f_c_N[k] = std::clamp(workspace_.input(k)(Qp::Input::f_c), problem_.lbu[k][Qp::Input::f_c], problem_.ubu[k][Qp::Input::f_c]);
-    plan.d_m[k] = std::clamp(workspace_.input(k)(Qp::Input::d), problem_.lbu[k][Qp::Input::d], problem_.ubu[k][Qp::Input::d]);
+    plan.f_c_N[k] = std::clamp(workspace_.input(k)(f_c), problem_.lbu[k][f_c], problem_.ubu[k][f_c]);
+    plan.d_m[k] = std::clamp(workspace_.input(k)(d), problem_.lbu[k][d], problem_.ubu[k][d]);
   }
   plan.valid = true;
   last_ = plan;

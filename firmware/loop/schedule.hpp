@@ -52,9 +52,9 @@ inline constexpr int kPlanDelayTicks = kMpcPeriodTicks;
 // report measures them and checks them against these; docs/wcet.md), rounded up.
 inline constexpr int kStage1Cap = mpc::stage1::Structure::kMaxIterations;
 inline constexpr int kStage2Cap = mpc::stage2::Structure::kMaxIterations;
-/// Stage 1 on its condensed solver: the report measured a set-up of 4.5 us and a worst
-/// iteration of 0.97 us (bound 33.5 us for the cap path, 24 December 2026); the constants keep
-/// about twice that, as the robot's margin.
+/// Stage 1 on its condensed solver: two reports measured a set-up of 4.5-4.6 us and a worst
+/// iteration of 0.97-0.99 us (bound 33.5-34.4 us for the cap path, 24 December 2026); the
+/// constants keep about twice that, as the robot's margin.
 inline constexpr std::uint32_t kStage1SetupUs = 20;      ///< reference, problem build, solver start
 inline constexpr std::uint32_t kStage1IterationUs = 2;   ///< one interior-point iteration
 inline constexpr std::uint32_t kStage2SetupUs = 40;      ///< input assembly, problem build, start

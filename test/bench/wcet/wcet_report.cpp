@@ -2002,7 +2002,8 @@ int main(int argc, char** argv) {
 
   // ---- the solvers' set-up and bound ----
   // With instruction counts: one iteration's count (stage 1: its problem solved at k = cap and
-  // k = 0 in the driver; stage 2: the middle slice of each counted period, kStage2SliceIterations[1] whole iterations),
+  // k = 0 in the driver; stage 2: the middle slice of each counted period, its
+  // kStage2SliceIterations[1] whole iterations),
   // the set-up's (the first frame's run less its iterations) and the end's (stage 2's last slice
   // less its iterations), timed at the worst iteration's rate. Without counts: the in-situ p99.
   if (cg.ran) {
