@@ -7,7 +7,12 @@
 
 #include <CppUTest/TestHarness.h>
 
+#include "test/mpc/reference/ocp_text.hpp"
+
+#include <algorithm>
 #include <array>
+#include <cmath>
+#include <fstream>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -25,6 +30,14 @@ namespace {
 
 t::OcpProblem stage2_problem(int i) {
   return t::random_stage2(20000 + static_cast<std::uint64_t>(i), static_cast<t::Stage2Variant>(i % 4));
+}
+
+t::OcpProblem read_instance(const char* name) {
+  std::ifstream in(std::string(LOCOPUSH_QP_DATA_DIR) + "/" + name);
+  t::OcpProblem o;
+  std::string error;
+  if (!t::read_ocp_text(in, o, nullptr, nullptr, &error)) FAIL(("cannot read " + std::string(name) + ": " + error).c_str());
+  return o;
 }
 
 }  // namespace
@@ -324,4 +337,28 @@ TEST(Stage2Qp, TheCapPathRunsEveryCappedIterationWithoutBreakingDown) {
   ws->set_cap_path(false);
   load(sequence.front());
   CHECK_TRUE(solve().status == QpStatus::Solved);
+}
+
+// Two successive problems of a closed-loop push (SRBD plant, a 7.9 kg box at mu 0.6 told 5 kg
+// and 0.5, 24 December): warm-started from the first one's solution, the second meets its
+// stationarity and primal tolerances within a few iterations while its mean complementarity
+// stays above its tolerance, and without the restart it ends at the cap (30 iterations on
+// x86-64). With the restart it is solved, at the reference's optimum.
+TEST(Stage2Qp, AWarmStartThatStallsRestartsColdAndReachesTheOptimum) {
+  const t::OcpProblem first = read_instance("stage2_stalling_warm_start_prev.txt");
+  const t::OcpProblem second = read_instance("stage2_stalling_warm_start_next.txt");
+  load(first);
+  QpOptions cold;
+  cold.warm_start = WarmStart::Cold;
+  CHECK_EQUAL(int(QpStatus::Solved), int(solve(cold).status));
+  load(second);
+  QpOptions warm;
+  warm.warm_start = WarmStart::Warm;
+  warm.shift_steps = 0.003 / 0.03;  // the firmware's solve period over the prediction step
+  const QpResult r = solve(warm);
+  CHECK_EQUAL(int(QpStatus::Solved), int(r.status));
+  const t::ReferenceResult ref = t::solve_reference(second);
+  CHECK_TRUE(ref.status == t::RefStatus::Solved);
+  const double scale = std::max(1.0, std::fabs(ref.objective));
+  CHECK_TRUE(std::fabs(r.objective - ref.objective) <= t::kObjectiveTolerance * scale);
 }
