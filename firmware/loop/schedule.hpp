@@ -59,7 +59,7 @@ inline constexpr std::uint32_t kStage1SetupUs = 20;      ///< reference, problem
 inline constexpr std::uint32_t kStage1IterationUs = 2;   ///< one interior-point iteration
 inline constexpr std::uint32_t kStage2SetupUs = 40;      ///< input assembly, problem build, start
 /// One interior-point iteration: the WCET report's worst problem (those with all four feet in
-/// stance cost twice the trot's) measured 26.5 to 39.4 us over eight full runs on the shared
+/// stance cost twice the trot's) measured 25.6 to 39.4 us over nine full runs on the shared
 /// reference host, whose speed varies by a third from run to run; 40 covers every one of them.
 /// With stage 1's smaller budget frame 0 takes 8 of the 30 iterations, frames 1 and 2 take 11:
 /// 260 + 80 + 40 + 8 x 40 = 700 us and 260 + 11 x 40 = 700 us. docs/wcet.md has the figures.

@@ -1,8 +1,10 @@
 // Shared helpers of the generated-solver tests: random-problem counts, comparison against
-// the reference solver, and small checks. Test code only.
+// the reference solver, the recorded instances of test/mpc/data, and small checks. Test code
+// only (CppUTest tests).
 #pragma once
 
 #include "test/mpc/ocp_convert.hpp"
+#include "test/mpc/reference/ocp_text.hpp"
 #include "test/mpc/reference/random_ocp.hpp"
 #include "test/mpc/reference/reference_qp.hpp"
 
@@ -13,8 +15,11 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <fstream>
 #include <memory>
 #include <string>
+
+#include <CppUTest/TestHarness.h>
 
 #ifndef LOCOPUSH_QP_RANDOM_COUNT
 #define LOCOPUSH_QP_RANDOM_COUNT 1000
@@ -115,6 +120,18 @@ ReferenceComparison compare_with_reference(int count, Make make, Convert convert
   }
   return c;
 }
+
+#ifdef LOCOPUSH_QP_DATA_DIR
+/// A recorded problem of test/mpc/data (the `--dump` text format); the test fails when it
+/// cannot be read.
+inline OcpProblem read_instance(const char* name) {
+  std::ifstream in(std::string(LOCOPUSH_QP_DATA_DIR) + "/" + name);
+  OcpProblem o;
+  std::string error;
+  if (!read_ocp_text(in, o, nullptr, nullptr, &error)) FAIL(("cannot read " + std::string(name) + ": " + error).c_str());
+  return o;
+}
+#endif
 
 /// Relative objective error of two solves of the same problem.
 inline double relative_difference(double a, double b) {

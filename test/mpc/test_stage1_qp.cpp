@@ -6,12 +6,9 @@
 
 #include <CppUTest/TestHarness.h>
 
-#include "test/mpc/reference/ocp_text.hpp"
-
 #include <algorithm>
 #include <cfenv>
 #include <cmath>
-#include <fstream>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -28,14 +25,6 @@ namespace {
 
 t::OcpProblem stage1_problem(int i) {
   return t::random_stage1(10000 + static_cast<std::uint64_t>(i), static_cast<t::Stage1Variant>(i % 3));
-}
-
-t::OcpProblem read_instance(const char* name) {
-  std::ifstream in(std::string(LOCOPUSH_QP_DATA_DIR) + "/" + name);
-  t::OcpProblem o;
-  std::string error;
-  if (!t::read_ocp_text(in, o, nullptr, nullptr, &error)) FAIL(("cannot read " + std::string(name) + ": " + error).c_str());
-  return o;
 }
 
 }  // namespace
@@ -286,8 +275,8 @@ TEST(Stage1Qp, ASolveInSlicesTakesTheSameStepsAsOneSolve) {
 // the iteration cap (x86-64; on another target the same data may well not stall at all). The
 // restart turns it into a cold solve, which reaches the reference's optimum.
 TEST(Stage1Qp, AWarmStartThatStallsRestartsColdAndReachesTheOptimum) {
-  const t::OcpProblem first = read_instance("stage1_stalling_warm_start_prev.txt");
-  const t::OcpProblem second = read_instance("stage1_stalling_warm_start_next.txt");
+  const t::OcpProblem first = t::read_instance("stage1_stalling_warm_start_prev.txt");
+  const t::OcpProblem second = t::read_instance("stage1_stalling_warm_start_next.txt");
   CHECK_TRUE(t::to_stage1(first, *problem));
   QpOptions cold;
   cold.warm_start = WarmStart::Cold;

@@ -7,12 +7,9 @@
 
 #include <CppUTest/TestHarness.h>
 
-#include "test/mpc/reference/ocp_text.hpp"
-
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <fstream>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -30,14 +27,6 @@ namespace {
 
 t::OcpProblem stage2_problem(int i) {
   return t::random_stage2(20000 + static_cast<std::uint64_t>(i), static_cast<t::Stage2Variant>(i % 4));
-}
-
-t::OcpProblem read_instance(const char* name) {
-  std::ifstream in(std::string(LOCOPUSH_QP_DATA_DIR) + "/" + name);
-  t::OcpProblem o;
-  std::string error;
-  if (!t::read_ocp_text(in, o, nullptr, nullptr, &error)) FAIL(("cannot read " + std::string(name) + ": " + error).c_str());
-  return o;
 }
 
 }  // namespace
@@ -345,8 +334,8 @@ TEST(Stage2Qp, TheCapPathRunsEveryCappedIterationWithoutBreakingDown) {
 // stays above its tolerance, and without the restart it ends at the cap (30 iterations on
 // x86-64). With the restart it is solved, at the reference's optimum.
 TEST(Stage2Qp, AWarmStartThatStallsRestartsColdAndReachesTheOptimum) {
-  const t::OcpProblem first = read_instance("stage2_stalling_warm_start_prev.txt");
-  const t::OcpProblem second = read_instance("stage2_stalling_warm_start_next.txt");
+  const t::OcpProblem first = t::read_instance("stage2_stalling_warm_start_prev.txt");
+  const t::OcpProblem second = t::read_instance("stage2_stalling_warm_start_next.txt");
   load(first);
   QpOptions cold;
   cold.warm_start = WarmStart::Cold;
