@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
     if (a == "--upright") s.box_upright = true;
     else if (a == "--ellipsoid") s.box_ellipsoid = true;
     else if (a == "--pads") s.box_pads_per_side = static_cast<int>(next());
+    else if (a == "--edge-gap") s.box_edge_gap_m = next();
     else if (a == "--head-tc") s.head_timeconst_s = next();
     else if (a == "--foot-tc") s.foot_timeconst_s = next();
     else if (a == "--box-tc") s.box_timeconst_s = next();

@@ -189,6 +189,13 @@ std::string compose_scene_xml(const SceneSpec& s) {
            num(-0.5 * h + s.pad_radius_m) + "\" contype=\"0\" conaffinity=\"0\" rgba=\"0.3 0.2 0.1 1\"/>\n";
     }
   }
+  const bool edges = !s.box_ellipsoid && s.edge_gap_m >= 0.0;
+  if (edges) {
+    const double half_t = 0.005;  // the footprint's own half-thickness: any, it only meets the floor
+    x += "      <geom name=\"" + std::string(kBoxEdgesGeom) + "\" type=\"box\" size=\"" + num(0.5 * a) + " " +
+         num(0.5 * b) + " " + num(half_t) + "\" pos=\"0 0 " + num(-0.5 * h + s.edge_gap_m + half_t) +
+         "\" contype=\"0\" conaffinity=\"0\" rgba=\"0.3 0.2 0.1 0\"/>\n";
+  }
   x += "    </body>\n";
   for (std::size_t k = 0; k < s.obstacles.size(); ++k) {
     const Obstacle& o = s.obstacles[k];
@@ -213,6 +220,7 @@ std::string compose_scene_xml(const SceneSpec& s) {
          num(s.box_timeconst_s) + " 1\"/>\n";
   } else {
     for (int k = 0; k < n * n; ++k) pair(kBoxPadPrefix + std::to_string(k), kFloorGeom, s.box_mu, s.box_timeconst_s);
+    if (edges) pair(kBoxEdgesGeom, kFloorGeom, s.box_mu, s.box_timeconst_s);
   }
   x += "  </contact>\n";
   x += "</mujoco>\n";

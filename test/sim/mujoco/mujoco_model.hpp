@@ -25,6 +25,7 @@ inline constexpr const char* kFloorGeom = "locopush_floor";
 inline constexpr const char* kBoxBody = "locopush_box";
 inline constexpr const char* kBoxShellGeom = "locopush_box_shell";
 inline constexpr const char* kBoxPadPrefix = "locopush_box_pad_";
+inline constexpr const char* kBoxEdgesGeom = "locopush_box_edges";
 inline constexpr const char* kSceneFileName = "locopush_scene.xml";
 
 /// What is wrong with a robot model (compiled from the robot file alone) against the
@@ -56,6 +57,10 @@ struct SceneSpec {
   bool box_ellipsoid = false;
   double torsion_arm_m = 0.153;
   double pad_radius_m = 0.005;
+  /// The box's footprint as a thin box geom whose base sits edge_gap_m above the pads'
+  /// bottoms: it touches the floor only once the box tilts, at its edges, where a real box
+  /// tips. Negative: no such geom (the pads alone). Not with box_ellipsoid.
+  double edge_gap_m = 0.0003;
   std::vector<Obstacle> obstacles;  ///< markers only: they collide with nothing
 };
 

@@ -75,6 +75,8 @@ const char* settings_error(const PlantConfig& c, const MujocoSettings& s) {
     return "MuJoCo contact time constants must be > 0";
   if (s.box_pads_per_side < 1 || s.box_pads_per_side > 10 || !(s.box_pad_radius_m > 0.0))
     return "box pads: 1..10 per side, radius > 0";
+  if (std::isnan(s.box_edge_gap_m) || s.box_edge_gap_m > 0.01)
+    return "box edge gap: negative (no edges) or 0..0.01 m";
   if (!(s.slip_speed_mps > 0.0) || !(s.foot_box_mu >= 0.0)) return "slip speed must be > 0, foot-box mu >= 0";
   if (!(c.box.mass_kg > 0.0) || !(c.box.depth_a_m > 0.0) || !(c.box.width_b_m > 0.0) || !(c.box.height_m > 0.0))
     return "box mass and size must be > 0";
@@ -137,6 +139,7 @@ void MujocoPlant::load(const PlantConfig& config) {
   spec.box_ellipsoid = settings_.box_ellipsoid;
   spec.torsion_arm_m = rotational_friction_arm(config.box.depth_a_m, config.box.width_b_m);
   spec.pad_radius_m = settings_.box_pad_radius_m;
+  spec.edge_gap_m = settings_.box_edge_gap_m;
   spec.obstacles = config.obstacles;
   scene_xml_ = mj::compose_scene_xml(spec);
 
@@ -204,6 +207,7 @@ void MujocoPlant::load(const PlantConfig& config) {
   floor_geom_ = mj_name2id(m_, mjOBJ_GEOM, mj::kFloorGeom);
   box_shell_geom_ = mj_name2id(m_, mjOBJ_GEOM, mj::kBoxShellGeom);
   first_pad_geom_ = mj_name2id(m_, mjOBJ_GEOM, (std::string(mj::kBoxPadPrefix) + "0").c_str());
+  box_edges_geom_ = mj_name2id(m_, mjOBJ_GEOM, mj::kBoxEdgesGeom);
   if (settings_.box_ellipsoid) settings_.box_upright = true;
   pad_count_ = settings_.box_ellipsoid ? 1 : settings_.box_pads_per_side * settings_.box_pads_per_side;
   for (int k = 0; k < pad_count_; ++k) {  // the pads are consecutive geoms of the box body
@@ -486,6 +490,13 @@ void MujocoPlant::step() {
   fb[0] = box_ext_force_w_.x();
   fb[1] = box_ext_force_w_.y();
   fb[5] = box_ext_torque_Nm_;
+  if (box_ext_height_m_ >= 0.0) {  // r x F with r from the centre up to the push's height
+    const double r = box_ext_height_m_ - d_->xipos[3 * box_body_ + 2];
+    fb[3] = -r * box_ext_force_w_.y();
+    fb[4] = r * box_ext_force_w_.x();
+  } else {
+    fb[3] = fb[4] = 0.0;
+  }
   mj_step2(m_, d_);  // forces, constraint solve, integration to t + dt
   now_us_ += settings_.step_us;
 
@@ -559,7 +570,7 @@ void MujocoPlant::update_truth(const Eigen::Vector3d& imu_velocity_before_w) {
         }
       }
       if (foot) continue;
-      if (other >= first_pad_geom_ && other < first_pad_geom_ + pad_count_) {
+      if ((other >= first_pad_geom_ && other < first_pad_geom_ + pad_count_) || other == box_edges_geom_) {
         const Eigen::Vector3d f = force_on(other);
         box_friction += f;
         box_friction_torque += (c.pos[0] - box_c[0]) * f.y() - (c.pos[1] - box_c[1]) * f.x();

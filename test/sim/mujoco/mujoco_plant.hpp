@@ -68,6 +68,12 @@ struct MujocoSettings {
   /// plant (a box geom on a plane would touch at its four corners only).
   int box_pads_per_side = 4;
   double box_pad_radius_m = 0.005;
+  /// The pads sit inside the footprint (the outer row at 3/4 of the half depth for 4 per
+  /// side), and a box on them alone tips about that row, a quarter early. The footprint's
+  /// edges therefore meet the floor too, through a geom this far above the pads' bottoms:
+  /// it carries nothing while the box stands flat and takes the load at the edge it tips
+  /// about. Negative: the pads alone (the plant before 25 December 2026).
+  double box_edge_gap_m = 0.0003;
   /// Diagnostics: lock the box's roll and pitch (slides x, y, z and a hinge about z instead
   /// of a free joint), so that it cannot tip and its pads share the load as under the SRBD
   /// plant's uniform pressure. Off by default: the real box is free.
@@ -121,6 +127,9 @@ class MujocoPlant final : public PlantInterface {
                                  const Eigen::Vector3d& torque_w) override;
   void set_box_external_wrench(const Eigen::Vector2d& force_w, double torque_Nm) override;
   void yank_box(double dx_m, double dy_m) override;
+  /// The external force of set_box_external_wrench acts at this height above the floor (the
+  /// moment about the box's centre is added), not at the box's centre. Negative: the centre.
+  void set_box_push_height(double z_m) { box_ext_height_m_ = z_m; }
   void place_box(const BoxState& s) override { set_box_state(s); }
 
   /// One fixed step of settings().step_us.
@@ -182,6 +191,7 @@ class MujocoPlant final : public PlantInterface {
   Eigen::Vector3d head_offset_b_{0.25, 0.0, 0.0};
   Eigen::Vector3d imu_offset_b_{0.0, 0.0, 0.0};
   int first_pad_geom_ = -1, pad_count_ = 0;
+  int box_edges_geom_ = -1;  ///< the footprint that meets the floor on a tilt (-1: none)
 
   double stand_q_[hal::kNumJoints] = {};
   TimeUs now_us_ = 0;
@@ -191,6 +201,7 @@ class MujocoPlant final : public PlantInterface {
   Eigen::Vector3d trunk_ext_torque_w_{0.0, 0.0, 0.0};
   Eigen::Vector2d box_ext_force_w_{0.0, 0.0};
   double box_ext_torque_Nm_ = 0.0;
+  double box_ext_height_m_ = -1.0;
   bool yank_done_ = false;
   bool foot_in_contact_[kLegs] = {};
   PlantTruth truth_;

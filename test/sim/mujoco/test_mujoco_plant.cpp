@@ -580,6 +580,43 @@ TEST(PlantsAgree, ASlidingBoxStopsAfterVSquaredOverTwoMuGOnBothPlants) {
   CHECK_TRUE(std::abs(mj.truth().box.vx_mps) < 1e-3);
 }
 
+namespace {
+
+// The standing box (friction high enough that it cannot slide) pushed horizontally at the
+// height z, the force ramped up over 1 s and held for 0.5 s: its largest tilt.
+double tilt_when_pushed_at(double force_N, double z_m, const MujocoSettings& s) {
+  PlantConfig c;
+  c.initial.box_gap_m = 1.0;
+  c.box.mu = 1.0;
+  MujocoPlant mj(c, s);
+  mj.run_until(100000);
+  mj.set_box_push_height(z_m);
+  double tilt = 0.0;
+  for (int ms = 0; ms < 1500; ++ms) {  // ramped over 1 s (no impact), then held
+    mj.set_box_external_wrench(Eigen::Vector2d(force_N * std::min(1.0, ms / 1000.0), 0.0), 0.0);
+    mj.run_until(mj.now_us() + 1000);
+    tilt = std::max(tilt, mj.stats().box_tilt_rad);
+  }
+  return tilt;
+}
+
+}  // namespace
+
+TEST(PlantsAgree, ABoxPushedAtHeightTipsAboutItsFrontEdgeAtMgaOverTwoZ) {
+  // A rigid box of depth a pushed at height z turns about its front edge once F z exceeds
+  // m g a / 2 (the SRBD plant has no tipping; this is the analytic value). 10 % either side.
+  const PlantConfig c;
+  const double z = 0.35, f_tip = c.box.mass_kg * kG * c.box.depth_a_m / (2.0 * z);
+  const MujocoSettings with_edges;
+  CHECK_TRUE(tilt_when_pushed_at(0.9 * f_tip, z, with_edges) < 0.03);
+  CHECK_TRUE(tilt_when_pushed_at(1.1 * f_tip, z, with_edges) > 0.3);
+  // On its pads alone the box turns about the outer pad row, at 3/4 of the half depth: it
+  // tips at 0.75 f_tip, which is why the edges are there.
+  MujocoSettings pads_only;
+  pads_only.box_edge_gap_m = -1.0;
+  CHECK_TRUE(tilt_when_pushed_at(0.9 * f_tip, z, pads_only) > 0.3);
+}
+
 TEST(PlantsAgree, TheEllipsoidBoxTurnsAsTheSrbdBoxWhileSliding) {
   // The box_ellipsoid setting (one contact with torsional friction mu c) against the SRBD
   // plant's box: sliding at 0.3 m/s held by F = mu m g, a yaw torque of 0.4 N m.
