@@ -699,6 +699,27 @@ std::string group_json(const Group& g) {
          pj(g.heading) + "}";
 }
 
+}  // namespace
+
+control::PushCheck true_box_check(const RunSample& r) {
+  control::BoxParams b;
+  b.mass_kg = r.box_mass_kg;
+  b.depth_m = r.box_depth_m;
+  b.width_m = r.box_width_m;
+  b.mu = r.mu;
+  b.height_m = RunSpec{}.box_height_m;
+  b.head_radius_m = sim::HeadParams{}.radius_m;
+  return control::check_pushable(b, sim_push_limits()).status;
+}
+
+namespace {
+
+constexpr control::PushCheck kPushChecks[] = {
+    control::PushCheck::Ok,           control::PushCheck::BadBox,          control::PushCheck::TooNarrow,
+    control::PushCheck::TooDeepToSteer, control::PushCheck::TooLarge,      control::PushCheck::TooHeavyForPush,
+    control::PushCheck::TooHeavyForFeet, control::PushCheck::TooLow,       control::PushCheck::TooTall,
+    control::PushCheck::TipsUnderPush};
+
 // A binned dimension of the runs.
 struct Dimension {
   std::string key, title;
@@ -759,6 +780,7 @@ bool collect(const std::string& dir, const CollectOptions& opt, Report& report, 
         {"box_depth_m", cnum(fmt(kF3, r.box_depth_m))},
         {"box_width_m", cnum(fmt(kF3, r.box_width_m))},
         {"mu", cnum(fmt(kF3, r.mu))},
+        {"true_box_check", cstr(control::to_string(true_box_check(r)))},
         {"mocap_latency_ms", cnum(fmt(kF1, r.mocap_latency_ms))},
         {"mocap_noise_m", cnum(fmt(kF4, r.mocap_noise_m))},
         {"sensor_seed", cnum(std::to_string(r.sensor_seed))},
@@ -822,6 +844,16 @@ bool collect(const std::string& dir, const CollectOptions& opt, Report& report, 
     for (Scenario sc : kBuiltinScenarios) kinds.push_back(to_string(sc));
     dims.push_back({"kind", "path", kinds, [kinds](const RunSample& r) {
                       return static_cast<int>(std::find(kinds.begin(), kinds.end(), r.kind) - kinds.begin());
+                    }});
+  }
+  {
+    std::vector<std::string> checks;
+    for (control::PushCheck c : kPushChecks) checks.push_back(control::to_string(c));
+    dims.push_back({"true_box_check", "sampled box against the pushability check (ok: the A1 claims it)", checks,
+                    [](const RunSample& r) {
+                      const control::PushCheck c = true_box_check(r);
+                      return static_cast<int>(std::find(std::begin(kPushChecks), std::end(kPushChecks), c) -
+                                              std::begin(kPushChecks));
                     }});
   }
   bool any_yank = false;

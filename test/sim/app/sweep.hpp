@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "firmware/control/path.hpp"
+#include "firmware/control/push_limits.hpp"
 #include "test/sim/app/sim_files.hpp"
 
 namespace locopush::app::sweep {
@@ -59,6 +60,12 @@ struct RunSample {
   double expected_s = 0.0;               ///< simulated seconds the run will take (for the ETA)
   std::string path_file;                 ///< relative to the sweep folder; "" for a scenario
 };
+
+/// The sampled (true) box against the firmware's pushability check. Each run's firmware
+/// checks the box it is told, which differs from the sampled one under --assumed-*: this is
+/// what it would have refused had it been told the truth, so that a run can be read against
+/// what the A1 claims to push (sweep.csv's true_box_check, and a table in sweep.md).
+control::PushCheck true_box_check(const RunSample& r);
 
 /// One locopush_sim invocation: a run with one controller.
 struct Job {

@@ -193,6 +193,24 @@ TEST(SweepPlan, OneCommandPerRunAndControllerEachWithItsOwnFolder) {
   CHECK_EQUAL(14u, dirs.size());
 }
 
+TEST(SweepPlan, TheSampledBoxIsCheckedNotTheOneTheFirmwareIsTold) {
+  // Told 5 kg at mu 0.2 (which passes), the run's firmware pushes whatever was sampled. A box
+  // 0.3 m deep at mu 0.6, pushed at the head's 0.3 m height, has its centre of pressure at
+  // about 0.3 x 0.6 = 0.18 m ahead of its centre, beyond the 0.15 m to its front edge.
+  sw::Settings s;
+  s.runs = 1;
+  s.assumed_box_mass_kg = 5.0;
+  s.assumed_mu = 0.2;
+  sw::RunSample r = sw::sample_run(s, 0);
+  r.box_mass_kg = 5.0;
+  r.box_depth_m = 0.3;
+  r.box_width_m = 0.4;
+  r.mu = 0.6;
+  CHECK_TRUE(sw::true_box_check(r) == control::PushCheck::TipsUnderPush);
+  r.mu = 0.3;  // 0.3 x 0.3 = 0.09 m: well inside
+  CHECK_TRUE(sw::true_box_check(r) == control::PushCheck::Ok);
+}
+
 TEST(SweepPlan, ShellQuotingOnlyWhereAShellNeedsIt) {
   CHECK_EQUAL(std::string("a --out runs/0001/hmpc 0.4x0.5"), sw::shell_join({"a", "--out", "runs/0001/hmpc", "0.4x0.5"}));
   CHECK_EQUAL(std::string("'my dir/sim' 'it'\\''s' ''"), sw::shell_join({"my dir/sim", "it's", ""}));

@@ -72,7 +72,7 @@ struct MujocoSettings {
   /// side), and a box on them alone tips about that row, a quarter early. The footprint's
   /// edges therefore meet the floor too, through a geom this far above the pads' bottoms:
   /// it carries nothing while the box stands flat and takes the load at the edge it tips
-  /// about. Negative: the pads alone (the plant before 25 December 2026).
+  /// about. Negative: the pads alone (the plant before 24 December 2026).
   double box_edge_gap_m = 0.0003;
   /// Diagnostics: lock the box's roll and pitch (slides x, y, z and a hinge about z instead
   /// of a free joint), so that it cannot tip and its pads share the load as under the SRBD
