@@ -1,5 +1,6 @@
 #include "firmware/estimation/estimator.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "firmware/model/angles.hpp"
@@ -249,6 +250,9 @@ SampleStatus BoxEstimator::on_mocap(const hal::MocapPose& pose) {
     return SampleStatus::OutOfOrder;
   }
   const double yaw = yaw_of(pose.quat_wxyz);
+  const Eigen::Matrix3d R = rotation_of(pose.quat_wxyz);
+  if (!valid_) up_body_ = R.row(2).transpose();  // world z in the box's axes
+  tilt_rad_ = std::acos(std::clamp(R.row(2).dot(up_body_), -1.0, 1.0));
   const double r_pos = params_.mocap_pos_sigma_m * params_.mocap_pos_sigma_m;
   const double r_yaw = params_.mocap_yaw_sigma_rad * params_.mocap_yaw_sigma_rad;
   if (!valid_) {
@@ -296,6 +300,7 @@ BoxEstimate BoxEstimator::estimate(TimeUs now_us) const {
   e.yaw_rate_radps = yaw_.x(1);
   e.age_us = now_us - last_arrival_us_;
   e.jumped_at_us = jumped_at_us_;
+  e.tilt_rad = tilt_rad_;
   e.stale = e.age_us > params_.stale_after_us;
   return e;
 }

@@ -92,6 +92,10 @@ struct BoxEstimate {
   bool stale = true;
   TimeUs age_us = -1;
   TimeUs jumped_at_us = -1;  ///< arrival of the last sample that jumped (-1: none yet)
+  /// How far the box leans, from the newest sample: the angle between the world's vertical and
+  /// the box axis that was vertical in its first sample (so whatever axes the mocap body has).
+  /// A box pushed too high tilts about its front edge before it tips over.
+  double tilt_rad = 0.0;
 };
 
 class RobotEstimator {
@@ -150,6 +154,8 @@ class BoxEstimator {
   TimeUs last_sample_us_ = -1;
   TimeUs last_arrival_us_ = -1;
   TimeUs jumped_at_us_ = -1;
+  Eigen::Vector3d up_body_ = Eigen::Vector3d::UnitZ();  ///< the box axis vertical in its first sample
+  double tilt_rad_ = 0.0;
 };
 
 /// Yaw of a body-to-world quaternion (w, x, y, z) [rad].

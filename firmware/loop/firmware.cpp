@@ -150,6 +150,7 @@ void Firmware<S1, S2>::safety() {
   in.contact_lost_now = push_.verdict.contact != ContactLoss::None;
   in.stalled = push_.verdict.stalled;
   in.push_unsafe = push_.verdict.unsafe;
+  in.box_tipping = push_.verdict.box_tipping;
   const PlanOutcome plan = mpc_.take_outcome();
   in.plan_failed = plan.failed;
   in.plan_ok = plan.ok;
@@ -160,8 +161,10 @@ void Firmware<S1, S2>::safety() {
   in.path_done = push_.path_done;
   in.stop_requested = stop_requested_;
   supervisor_.update(in);
-  if (supervisor_.entered()) apply_entry_actions(entry_actions(supervisor_.previous_mode(), supervisor_.mode(),
-                                                               robot_.velocity_mps.head<2>().norm() > kHoldStandSpeed_mps));
+  if (supervisor_.entered()) {
+    apply_entry_actions(entry_actions(supervisor_.previous_mode(), supervisor_.mode(),
+                                      robot_.velocity_mps.head<2>().norm() > kHoldStandSpeed_mps, supervisor_.last_fault()));
+  }
 }
 
 template <class S1, class S2>
@@ -169,7 +172,7 @@ void Firmware<S1, S2>::apply_entry_actions(const EntryActions& a) {
   if (a.capture_stand_start) {
     for (int j = 0; j < hal::kNumJoints; ++j) stand_start_q_[j] = joints_.joint[j].q;
   }
-  if (a.hold_here) mpc_.hold_where_it_stops(robot_);
+  if (a.hold_here) mpc_.hold_where_it_stops(robot_, a.release_box ? kBoxRelease_m : 0.0);
   if (a.stand_gait) gait_.request(control::GaitType::Stand);
   if (a.trot_gait) gait_.request(control::GaitType::Trot);
   if (a.choose_face && box_.valid) mpc_.choose_face(planar(box_));

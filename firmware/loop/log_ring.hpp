@@ -36,6 +36,7 @@ struct LogRow {
   float plan_age_ms = -1.0f;  ///< age of the plan the legs follow: now - when its state was measured (-1: none)
   float robot_p[3] = {}, robot_rpy[3] = {}, robot_v[3] = {};
   float box_x = 0, box_y = 0, box_yaw = 0, box_vx = 0, box_vy = 0, box_yaw_rate = 0;
+  float box_tilt = 0;         ///< the box's lean from its mocap attitude [rad] (BoxEstimate::tilt_rad)
   float ref_x = 0, ref_y = 0, ref_yaw = 0, ref_speed = 0;  ///< box reference now
   float robot_ref_p[3] = {};  ///< stage 2's trunk reference now
   float f_c = 0, d = 0;       ///< the push the current plan applies now

@@ -61,6 +61,7 @@ LogRow make_log_row(hal::TimeUs now_us, const Supervisor& sup, const control::Ga
   r.box_vx = static_cast<float>(box.vx_mps);
   r.box_vy = static_cast<float>(box.vy_mps);
   r.box_yaw_rate = static_cast<float>(box.yaw_rate_radps);
+  r.box_tilt = static_cast<float>(box.tilt_rad);
   r.ref_x = static_cast<float>(ref.x_m);
   r.ref_y = static_cast<float>(ref.y_m);
   r.ref_yaw = static_cast<float>(ref.heading_rad);

@@ -34,10 +34,15 @@ MpcSnapshot make_snapshot(Mode mode, hal::TimeUs now_us, const estimation::Robot
 }
 
 template <class S1, class S2>
-void MpcTask<S1, S2>::hold_where_it_stops(const estimation::RobotEstimate& robot) {
+void MpcTask<S1, S2>::hold_where_it_stops(const estimation::RobotEstimate& robot, double back_m) {
+  const double yaw = robot.rpy_rad.z();
+  if (back_m > 0.0) {
+    hold_ = {robot.position_m.x() - back_m * std::cos(yaw), robot.position_m.y() - back_m * std::sin(yaw), yaw};
+    return;
+  }
   const Eigen::Vector2d v = robot.velocity_mps.head<2>();
   const Eigen::Vector2d stop = v * (v.norm() / (2.0 * kHoldDecel_mps2));
-  hold_ = {robot.position_m.x() + stop.x(), robot.position_m.y() + stop.y(), robot.rpy_rad.z()};
+  hold_ = {robot.position_m.x() + stop.x(), robot.position_m.y() + stop.y(), yaw};
 }
 
 template <class S1, class S2>
@@ -105,6 +110,7 @@ PushObservation MpcTask<S1, S2>::observe(hal::TimeUs now_us, Mode mode, const es
   in.reference_speed_mps = planner_.reference_speed();
   in.box_jumped_at_us = raw.jumped_at_us;
   in.tilt_rad = tilt_rad;
+  in.box_tilt_rad = raw.tilt_rad;
   o.verdict = monitor_.update(in);
   return o;
 }

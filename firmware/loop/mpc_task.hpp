@@ -116,7 +116,9 @@ class MpcTask {
   void hold_at(const control::TrunkPose& pose) { hold_ = pose; }
   /// Holds where the trunk can stop: its stopping distance ahead at kHoldDecel_mps2, not where
   /// it is (a hold entered at 0.6 m/s otherwise pulls the trunk back past itself).
-  void hold_where_it_stops(const estimation::RobotEstimate& robot);
+  /// `back_m` > 0: that far behind the trunk along its heading instead (the head lets go of a
+  /// box that leans on it; pushing speeds stop within 4.5 cm, against the box).
+  void hold_where_it_stops(const estimation::RobotEstimate& robot, double back_m = 0.0);
   static constexpr double kHoldDecel_mps2 = 1.0;
   void restart_reference(const control::BoxPlanarState& box) { planner_.start_push(box); }
   void reset_stage1() { stage1_.reset(); }

@@ -25,7 +25,7 @@ PushVerdict PushMonitor::update(const PushMonitorInput& in) {
     active_ = true;
     start_us_ = progress_at_us_ = in.now_us;
     progress_s_m_ = in.s_box_m;
-    still_since_us_ = overload_since_us_ = -1;
+    still_since_us_ = overload_since_us_ = leaning_since_us_ = -1;
   }
   // Contact.
   if (in.box_jumped_at_us >= start_us_ && in.now_us - in.box_jumped_at_us <= params_.jump_grace_us) {
@@ -60,6 +60,14 @@ PushVerdict PushMonitor::update(const PushMonitorInput& in) {
   }
   v.unsafe = !std::isfinite(in.tilt_rad) || in.tilt_rad > params_.tilt_warning_rad ||
              (overload_since_us_ >= 0 && (in.now_us - overload_since_us_) * us_to_s >= params_.overload_s);
+  // The box: a lean that lasts is a box turning over, not a noisy sample.
+  const bool leaning = !std::isfinite(in.box_tilt_rad) || in.box_tilt_rad > params_.box_tilt_max_rad;
+  if (!leaning) {
+    leaning_since_us_ = -1;
+  } else if (leaning_since_us_ < 0) {
+    leaning_since_us_ = in.now_us;
+  }
+  v.box_tipping = leaning_since_us_ >= 0 && (in.now_us - leaning_since_us_) * us_to_s >= params_.box_tilt_s;
   return v;
 }
 

@@ -10,6 +10,8 @@
 //   unsafe        the trunk tilts beyond tilt_warning_rad (a third of the 30 degree damping
 //                 limit), or the plan asks the feet for more push than they can hold for
 //                 overload_s: stop pushing and keep the balance first
+//   box tipping   the box leans (its mocap attitude) beyond box_tilt_max_rad for box_tilt_s:
+//                 pushed on, it turns over its front edge (a push too high for its friction)
 #pragma once
 
 #include <cstdint>
@@ -32,6 +34,12 @@ struct PushMonitorParams {
   double max_push_N = 0.0;          ///< what the feet can hold (0: not checked)
   double overload_s = 0.2;
   hal::TimeUs jump_grace_us = 100000;  ///< a jump this recent counts
+  /// A box that leans this far under the push, for this long, is turning over its front edge
+  /// (4 degrees). The pushes that delivered their box in a 200-run sweep on the multibody
+  /// plant leaned 2.4 degrees at most, 0.2 in the median run (docs/model-notes.md, "What the
+  /// A1 can push").
+  double box_tilt_max_rad = 0.07;
+  double box_tilt_s = 0.03;           ///< three mocap samples
 };
 
 enum class ContactLoss : std::uint8_t { None, Jumped, TurnedAway, NotFollowing };
@@ -48,12 +56,14 @@ struct PushMonitorInput {
   bool done = false;                ///< the box is at the path's end
   hal::TimeUs box_jumped_at_us = -1;
   double tilt_rad = 0.0;
+  double box_tilt_rad = 0.0;        ///< the box's lean (estimation::BoxEstimate::tilt_rad)
 };
 
 struct PushVerdict {
   ContactLoss contact = ContactLoss::None;
   bool stalled = false;
   bool unsafe = false;
+  bool box_tipping = false;
 };
 
 class PushMonitor {
@@ -71,6 +81,7 @@ class PushMonitor {
   double progress_s_m_ = 0.0;       ///< the path position it made it from
   hal::TimeUs still_since_us_ = -1;
   hal::TimeUs overload_since_us_ = -1;
+  hal::TimeUs leaning_since_us_ = -1;
 };
 
 }  // namespace locopush::loop

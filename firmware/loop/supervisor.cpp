@@ -58,6 +58,7 @@ const char* to_string(Fault f) {
     case Fault::LegControl: return "leg_control";
     case Fault::Stall: return "stall";
     case Fault::PushUnsafe: return "push_unsafe";
+    case Fault::BoxTips: return "box_tips";
   }
   return "unknown";
 }
@@ -155,6 +156,7 @@ Mode Supervisor::update(const SupervisorInput& in) {
       if (in.mocap_stale) { fault(Fault::MocapStale, Mode::Hold, in.now_us); break; }
       if (overrun_fault) { fault(Fault::Overruns, Mode::Hold, in.now_us); break; }
       if (in.push_unsafe) { fault(Fault::PushUnsafe, Mode::Hold, in.now_us); break; }
+      if (in.box_tipping) { fault(Fault::BoxTips, Mode::Hold, in.now_us); break; }
       if (in.plan_failed) {
         if (++plan_fallbacks_ > params_.max_plan_fallbacks) {
           fault(Fault::SolverFailed, Mode::Hold, in.now_us);
@@ -183,6 +185,7 @@ Mode Supervisor::update(const SupervisorInput& in) {
       switch (hold_reason_) {
         case Fault::Stop:
         case Fault::PathDone:
+        case Fault::BoxTips:  // pushed again at the head's height, it tips again
           break;  // stays until the operator acts
         case Fault::MocapStale:
           if (mocap_resumed) enter(in.head_on_face ? Mode::Push : Mode::Approach, in.now_us);

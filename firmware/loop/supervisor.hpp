@@ -36,8 +36,9 @@ enum class Fault : std::uint8_t {
   LegControl,       ///< leg control was handed non-finite inputs (its output was damping) -> Damping
   Stall,            ///< no progress along the path for a while -> Hold, then Approach
   PushUnsafe,       ///< the trunk tilts or the feet cannot hold the push -> Hold, then Approach
+  BoxTips,          ///< the box leans under the push: pushed on, it turns over -> Hold, for the operator
 };
-inline constexpr int kFaultCount = 17;
+inline constexpr int kFaultCount = 18;
 const char* to_string(Fault f);
 
 struct SupervisorParams {
@@ -82,6 +83,7 @@ struct SupervisorInput {
   bool contact_lost_now = false;         ///< the push monitor: the box jumped, turned away or does not follow
   bool stalled = false;                  ///< the push monitor: no progress along the path
   bool push_unsafe = false;              ///< the push monitor: tilt or overload
+  bool box_tipping = false;              ///< the push monitor: the box leans under the push
   bool leg_control_failed = false;       ///< leg control reported bad input last tick
   bool path_done = false;
   bool stop_requested = false;
@@ -97,21 +99,29 @@ struct EntryActions {
   bool restart_reference = false;    ///< the push reference restarts at the box, from rest
   bool reset_stage1 = false;         ///< stage 1 starts cold (its linearisation point is stale)
   bool choose_face = false;          ///< pick the box's face to push anew (the box may have turned)
+  bool release_box = false;          ///< the hold is kBoxRelease_m behind the trunk: the head lets go
 };
 
 /// `trunk_moving`: the trunk is faster than kHoldStandSpeed_mps. A hold entered so keeps
 /// trotting in place: four feet put down at once under a moving trunk cannot stop it (a
 /// recovery at 0.66 m/s rolled over that way).
 inline constexpr double kHoldStandSpeed_mps = 0.25;
-constexpr EntryActions entry_actions(Mode from, Mode to, bool trunk_moving = false) {
+/// A box that leans on the head is let go: the hold is 6 cm behind the trunk (which clears the
+/// face of a box leaning 5 degrees at the head's 0.3 m height, 2.6 cm), and the robot trots in
+/// place there. Held pressed against the head, the standing robot fell in 9 of 15 such holds on
+/// the multibody plant; let go on four feet put down where the push left them, 20-30 s later.
+inline constexpr double kBoxRelease_m = 0.06;
+/// `why`: the fault that ends the mode (the supervisor's last_fault()), for a hold.
+constexpr EntryActions entry_actions(Mode from, Mode to, bool trunk_moving = false, Fault why = Fault::Stop) {
   EntryActions a;
   if (from == to) return a;
   const bool moving_to = to == Mode::Push || to == Mode::Approach;
   const bool moving_from = from == Mode::Push || from == Mode::Approach;
   a.capture_stand_start = to == Mode::StandUp;
   a.hold_here = to == Mode::Balance || to == Mode::Hold;
-  a.stand_gait = to == Mode::Balance || (to == Mode::Hold && !trunk_moving);
-  a.trot_gait = moving_to || (to == Mode::Hold && trunk_moving);
+  a.release_box = to == Mode::Hold && why == Fault::BoxTips;
+  a.stand_gait = to == Mode::Balance || (to == Mode::Hold && !trunk_moving && !a.release_box);
+  a.trot_gait = moving_to || (to == Mode::Hold && (trunk_moving || a.release_box));
   a.restart_reference = moving_to && !moving_from;
   a.reset_stage1 = to == Mode::Push;
   a.choose_face = to == Mode::Approach;

@@ -60,7 +60,7 @@ std::size_t format_log_csv_header(char* out, std::size_t size) {
   for (const char* l : kLegs) o.put("grf_%s_x,grf_%s_y,grf_%s_z,", l, l, l);
   o.put("%s",
         "stage1_status,stage1_iter,stage1_us,stage2_status,stage2_iter,stage2_us,plan_age_ms,"
-        "est_box_mass,est_box_mu,est_box_conf,push_fx,push_fy,"
+        "est_box_mass,est_box_mu,est_box_conf,push_fx,push_fy,box_tilt,"
         "true_box_x,true_box_y,true_box_yaw,true_box_vx,true_box_vy,"
         "true_trunk_x,true_trunk_y,true_trunk_z,true_trunk_yaw,true_tilt,"
         "head_active,head_face,head_d,head_force,collision,fell\n");
@@ -90,6 +90,7 @@ std::size_t format_log_csv_row(const loop::LogRow& w, char* out, std::size_t siz
   o.put("%.4g,%.4g,%.3g,", static_cast<double>(w.est_box_mass), static_cast<double>(w.est_box_mu),
         static_cast<double>(w.est_box_confidence));
   o.floats(w.push_force, 2, "%.4g,");
+  o.put("%.4g,", static_cast<double>(w.box_tilt));
   // The ground-truth columns: kLogCsvTruthColumns empty fields.
   for (int i = 1; i < kLogCsvTruthColumns; ++i) o.text(",");
   o.text("\n");

@@ -14,7 +14,7 @@
 namespace locopush::robot {
 
 /// Columns in a row: the firmware's own and the (empty) ground-truth ones.
-inline constexpr int kLogCsvFirmwareColumns = 54;
+inline constexpr int kLogCsvFirmwareColumns = 55;
 inline constexpr int kLogCsvTruthColumns = 16;
 inline constexpr int kLogCsvColumns = kLogCsvFirmwareColumns + kLogCsvTruthColumns;
 

@@ -293,3 +293,35 @@ TEST(BoxEstimator, ABoxTurnedByHandRestartsTheFilterInsteadOfSpinningIt) {
         SampleStatus::Accepted);
   UNSIGNED_LONGS_EQUAL(1, est.counters().box_jumps);
 }
+
+TEST(BoxEstimator, ReportsHowFarTheBoxLeansFromTheAttitudeItFirstHad) {
+  // The mocap body's axes are whatever the operator defined: here its x axis points up while
+  // the box stands (a quarter turn about y). Standing and turning about the vertical, it leans
+  // nothing; tipped 4 degrees forward about its front edge (world y), it leans 4 degrees.
+  const Eigen::Quaterniond standing(Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitY()));
+  auto sample = [](const Eigen::Quaterniond& q, double t) {
+    MocapPose p = pose_at(Eigen::Vector3d(0.0, 0.0, 0.2), 0.0, t, 0.01, MocapBody::Box);
+    p.quat_wxyz[0] = q.w();
+    p.quat_wxyz[1] = q.x();
+    p.quat_wxyz[2] = q.y();
+    p.quat_wxyz[3] = q.z();
+    return p;
+  };
+  CHECK(est.on_mocap(sample(standing, 0.0)) == SampleStatus::Accepted);
+  DOUBLES_EQUAL(0.0, est.estimate(10000).tilt_rad, 1e-9);
+  const Eigen::Quaterniond turned = Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ())) * standing;
+  CHECK(est.on_mocap(sample(turned, 0.01)) == SampleStatus::Accepted);
+  DOUBLES_EQUAL(0.0, est.estimate(20000).tilt_rad, 1e-7);
+  const double lean = 4.0 * M_PI / 180.0;
+  const Eigen::Quaterniond tipped = Eigen::Quaterniond(Eigen::AngleAxisd(lean, Eigen::Vector3d::UnitY())) * turned;
+  CHECK(est.on_mocap(sample(tipped, 0.02)) == SampleStatus::Accepted);
+  DOUBLES_EQUAL(lean, est.estimate(30000).tilt_rad, 1e-7);
+  // A rejected sample leaves the last lean; a reset forgets the attitude it first had.
+  MocapPose bad = sample(standing, 0.03);
+  bad.quat_wxyz[0] = std::numeric_limits<double>::quiet_NaN();
+  CHECK(est.on_mocap(bad) == SampleStatus::NonFinite);
+  DOUBLES_EQUAL(lean, est.estimate(40000).tilt_rad, 1e-7);
+  est.reset();
+  CHECK(est.on_mocap(sample(tipped, 0.04)) == SampleStatus::Accepted);
+  DOUBLES_EQUAL(0.0, est.estimate(50000).tilt_rad, 1e-7);
+}

@@ -96,11 +96,29 @@ TEST(PushMonitor, ATiltOrAPushBeyondTheFeetIsUnsafe) {
   CHECK_TRUE(push_for(0.15).unsafe);
 }
 
+TEST(PushMonitor, ABoxThatKeepsLeaningIsTippingASingleLeaningSampleIsNot) {
+  push_for(1.0);
+  in.box_tilt_rad = 0.065;  // under the limit (0.07 rad): the box rocks
+  CHECK_FALSE(push_for(1.0).box_tipping);
+  in.box_tilt_rad = 0.08;
+  CHECK_FALSE(push_for(0.02).box_tipping);  // one or two mocap samples
+  in.box_tilt_rad = 0.0;
+  CHECK_FALSE(push_for(0.1).box_tipping);   // and back: the lean starts again from zero
+  in.box_tilt_rad = 0.08;
+  CHECK_FALSE(push_for(0.02).box_tipping);
+  CHECK_TRUE(push_for(0.011).box_tipping);  // 31 ms in all
+  in.box_tilt_rad = std::numeric_limits<double>::quiet_NaN();  // cannot come from the estimator
+  monitor.reset();
+  CHECK_FALSE(push_for(0.02).box_tipping);
+  CHECK_TRUE(push_for(0.011).box_tipping);
+}
+
 TEST(PushMonitor, OutsideAPushItSaysNothing) {
   in.pushing = false;
   in.box_jumped_at_us = 0;
   in.tilt_rad = 1.0;
+  in.box_tilt_rad = 1.0;
   const PushVerdict v = push_for(5.0);
   CHECK(v.contact == ContactLoss::None);
-  CHECK_FALSE(v.stalled || v.unsafe);
+  CHECK_FALSE(v.stalled || v.unsafe || v.box_tipping);
 }

@@ -195,6 +195,19 @@ TEST(Supervisor, StopAndPathEndHoldUntilTheOperatorActs) {
   CHECK_EQUAL(1u, sup.fault_count(Fault::PathDone));
 }
 
+TEST(Supervisor, ABoxTippingUnderThePushHoldsUntilTheOperatorActs) {
+  // Pushed again at the head's height it would tip again: no new approach after the hold's
+  // settling time (a lost contact re-approaches after 300 ms), and nothing while approaching.
+  reach_push();
+  SupervisorInput leaning = healthy(0);
+  leaning.box_tipping = true;
+  CHECK(step(leaning) == Mode::Hold);
+  CHECK(sup.last_fault() == Fault::BoxTips);
+  CHECK(run_healthy(2000000) == Mode::Hold);
+  CHECK_EQUAL(1u, sup.fault_count(Fault::BoxTips));
+  CHECK_EQUAL(0, sup.recoveries());
+}
+
 TEST_GROUP(Schedule){};
 
 TEST(Schedule, EveryMinorFrameFitsSeventyPercentOfItsMillisecond) {
@@ -251,6 +264,12 @@ TEST(Schedule, EnteringAModeDoesWhatItsTransitionSays) {
   CHECK_TRUE(resumed.reset_stage1);
   const EntryActions hold = entry_actions(Mode::Push, Mode::Hold);
   CHECK_TRUE(hold.hold_here && hold.stand_gait);
+  CHECK_FALSE(hold.release_box);
+  // A hold for a box that leans on the head lets it go, stepping; one for a lost contact does not.
+  const EntryActions release = entry_actions(Mode::Push, Mode::Hold, false, Fault::BoxTips);
+  CHECK_TRUE(release.release_box && release.hold_here && release.trot_gait);
+  CHECK_FALSE(release.stand_gait);
+  CHECK_FALSE(entry_actions(Mode::Push, Mode::Hold, false, Fault::ContactLost).release_box);
   CHECK_FALSE(hold.trot_gait);
   // A hold entered while the trunk still moves keeps trotting in place.
   const EntryActions fast_hold = entry_actions(Mode::Push, Mode::Hold, true);

@@ -245,6 +245,9 @@ Metrics compute_metrics(const std::vector<TickSample>& samples, const MetricsInp
         ages.push_back(s.row.plan_age_ms);
         m.plan_age_max_ms = std::max(m.plan_age_max_ms, static_cast<double>(s.row.plan_age_ms));
       }
+      if (s.row.mode == static_cast<std::uint8_t>(loop::Mode::Push) && std::isfinite(s.row.box_tilt)) {
+        m.max_box_tilt_deg = std::max(m.max_box_tilt_deg, static_cast<double>(s.row.box_tilt) * kRadToDeg);
+      }
     }
     if (!ages.empty()) m.plan_age_median_ms = median(std::move(ages));
   }
@@ -664,6 +667,7 @@ RunResult run(const RunSpec& spec) {
   r.stalls = firmware.supervisor().fault_count(loop::Fault::Stall);
   r.contact_losses = firmware.supervisor().fault_count(loop::Fault::ContactLost);
   r.unsafe_pushes = firmware.supervisor().fault_count(loop::Fault::PushUnsafe);
+  r.box_tips = firmware.supervisor().fault_count(loop::Fault::BoxTips);
   r.log_dropped = firmware.log().dropped();
   r.invalid_command_ticks = loop->invalid_command_ticks();
   r.box_estimate = firmware.box_learning().estimate();
@@ -785,7 +789,7 @@ bool write_log_csv(const std::string& file, const RunResult& r) {
   for (const char* l : legs) std::fprintf(f, "grf_%s_x,grf_%s_y,grf_%s_z,", l, l, l);
   std::fprintf(f,
                "stage1_status,stage1_iter,stage1_us,stage2_status,stage2_iter,stage2_us,plan_age_ms,"
-               "est_box_mass,est_box_mu,est_box_conf,push_fx,push_fy,"
+               "est_box_mass,est_box_mu,est_box_conf,push_fx,push_fy,box_tilt,"
                "true_box_x,true_box_y,true_box_yaw,true_box_vx,true_box_vy,"
                "true_trunk_x,true_trunk_y,true_trunk_z,true_trunk_yaw,true_tilt,"
                "head_active,head_face,head_d,head_force,collision,fell\n");
@@ -813,6 +817,7 @@ bool write_log_csv(const std::string& file, const RunResult& r) {
     std::fprintf(f, "%.4g,%.4g,%.3g,", static_cast<double>(w.est_box_mass), static_cast<double>(w.est_box_mu),
                  static_cast<double>(w.est_box_confidence));
     std::fprintf(f, "%.4g,%.4g,", static_cast<double>(w.push_force[0]), static_cast<double>(w.push_force[1]));
+    std::fprintf(f, "%.4g,", static_cast<double>(w.box_tilt));
     std::fprintf(f, "%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.4g,%d,%u,%.5g,%.4g,%d,%d\n", t.box_x_m,
                  t.box_y_m, t.box_yaw_rad, t.box_vx_mps, t.box_vy_mps, t.trunk_x_m, t.trunk_y_m, t.trunk_z_m,
                  t.trunk_yaw_rad, t.trunk_tilt_rad, t.head_active ? 1 : 0, t.head_face, t.head_d_m, t.head_force_N,
@@ -920,6 +925,7 @@ bool write_metrics_json(const std::string& file, const RunSpec& spec, const RunR
   key("heap_allocs_after_init", m.heap_allocs_after_init < 0 ? "null" : std::to_string(m.heap_allocs_after_init));
   key("stage1_solve_us", solve_json(m.stage1));
   key("stage2_solve_us", solve_json(m.stage2));
+  key("max_box_tilt_deg", num(m.max_box_tilt_deg));
   key("plan_age_ms", m.plan_age_median_ms < 0.0 ? std::string("{\"median\": null, \"max\": null}")
                                                 : "{\"median\": " + num(m.plan_age_median_ms) +
                                                       ", \"max\": " + num(m.plan_age_max_ms) + "}");
@@ -929,6 +935,7 @@ bool write_metrics_json(const std::string& file, const RunSpec& spec, const RunR
   key("face_changes", std::to_string(c.face_changes));
   key("contact_losses", std::to_string(r.contact_losses));
   key("unsafe_pushes", std::to_string(r.unsafe_pushes));
+  key("box_tips", std::to_string(r.box_tips));
   key("counters", "{\"stage1_solves\": " + std::to_string(c.stage1_solves) +
                       ", \"stage2_solves\": " + std::to_string(c.stage2_solves) +
                       ", \"stage1_failures\": " + std::to_string(c.stage1_failures) +

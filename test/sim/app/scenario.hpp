@@ -190,6 +190,7 @@ struct Metrics {
   /// Age of the plan the legs followed while pushing [ms]: now minus when the state it was
   /// planned from was measured (the schedule's delay plus the ticks since its release).
   double plan_age_median_ms = -1.0, plan_age_max_ms = -1.0;
+  double max_box_tilt_deg = 0.0;  ///< the firmware's box_tilt at its largest while it pushed
   double push_time_s = 0.0;     ///< time spent in Push mode
   double simulated_s = 0.0;
   // Filled by run(), not by compute_metrics():
@@ -235,6 +236,7 @@ struct RunResult {
   std::uint32_t stalls = 0;  ///< pushes that made no progress (the supervisor's Stall faults)
   std::uint32_t contact_losses = 0;
   std::uint32_t unsafe_pushes = 0;
+  std::uint32_t box_tips = 0;  ///< pushes stopped because the box leaned (the supervisor's BoxTips)
   std::uint32_t log_dropped = 0;
   std::uint32_t invalid_command_ticks = 0;
   /// The firmware's estimate of the box's mass and friction at the end of the run.

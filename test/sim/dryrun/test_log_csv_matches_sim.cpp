@@ -64,7 +64,7 @@ std::vector<loop::LogRow> varied_rows() {
     r.stage1_iterations = static_cast<std::uint8_t>(i * 7);
     r.stage2_iterations = static_cast<std::uint8_t>(i * 11);
     float* all[] = {&r.stage1_us, &r.stage2_us, &r.box_x, &r.box_y, &r.box_yaw, &r.box_vx, &r.box_vy,
-                    &r.box_yaw_rate, &r.ref_x, &r.ref_y, &r.ref_yaw, &r.ref_speed, &r.f_c, &r.d};
+                    &r.box_yaw_rate, &r.box_tilt, &r.ref_x, &r.ref_y, &r.ref_yaw, &r.ref_speed, &r.f_c, &r.d};
     int k = i;
     for (float* p : all) *p = scaled(specials[k++ % 10], 1.0f + 0.01f * static_cast<float>(i));
     for (int j = 0; j < 3; ++j) {

@@ -52,6 +52,8 @@ int main(int argc, char** argv) {
     else if (a == "--no-yaw-friction") yaw_friction = false;
     else if (a == "--no-box-estimation") spec.box_estimation = false;
     else if (a == "--box-mass") spec.box_mass_kg = next();
+    else if (a == "--box-depth") spec.box_depth_m = next();
+    else if (a == "--duration") spec.duration_s = next();
     else if (a == "--assumed-box-mass") spec.assumed_box_mass_kg = next();
     else if (a == "--assumed-mu") spec.assumed_box_mu = next();
     else if (a == "--model" && i + 1 < argc) s.model_file = argv[++i];

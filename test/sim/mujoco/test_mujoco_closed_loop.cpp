@@ -105,6 +105,39 @@ TEST(MujocoClosedLoop, TheHierarchicalMpcPushesS1AtMu05WithinTheTargets) {
   UNSIGNED_LONGS_EQUAL(0, r.invalid_command_ticks);
 }
 
+TEST(MujocoClosedLoop, ABoxThatTipsUnderThePushIsLeftStandingAndTheRobotWaits) {
+  // S1 with a box 0.3 m deep at mu 0.56: pushed at the head's 0.3 m height it turns over its
+  // front edge (the pushability check's ratio 1.15). Told mu 0.45, the firmware accepts it and
+  // pushes; it must see the box lean, stop, step back so that the box stands free, and hold
+  // for the operator, trotting in place. Without the box_tipping verdict the box ends on its
+  // side (180 degrees of heading error); held pressed against the head, or let go with four
+  // feet down, the robot fell 20-30 s later (docs/loop.md). 30 s covers that.
+  app::RunSpec spec;
+  spec.scenario = app::Scenario::Straight;
+  spec.controller = loop::ControllerKind::Hmpc;
+  spec.plant = "mujoco";
+  spec.box_depth_m = 0.3;
+  spec.box_mu = 0.56;
+  spec.assumed_box_mu = 0.45;
+  spec.duration_s = 30.0;
+  const app::RunResult r = app::run(spec);
+  CHECK_TRUE_TEXT(r.ok, r.error.c_str());
+  UNSIGNED_LONGS_EQUAL(1, r.box_tips);
+  CHECK_FALSE(r.metrics.fell);
+  CHECK_FALSE(r.metrics.arrived);
+  const app::TickSample& last = r.samples.back();
+  CHECK(static_cast<Mode>(last.row.mode) == Mode::Hold);
+  double lean = 0.0;
+  for (const app::TickSample& s : r.samples) lean = std::max(lean, static_cast<double>(s.row.box_tilt));
+  std::printf("\n  MuJoCo S1, 0.3 m box at mu 0.56 told 0.45: largest lean %.1f deg, at the end %.2f deg", lean * 57.2958,
+              static_cast<double>(last.row.box_tilt) * 57.2958);
+  CHECK_TRUE(lean < 0.2);                 // caught well before it turns over (about 37 degrees)
+  CHECK_TRUE(last.row.box_tilt < 0.01);   // and it stands on its own again
+  CHECK_FALSE(last.truth.head_active);
+  CHECK_TRUE(std::fabs(last.truth.box_yaw_rad) < 0.2);
+  UNSIGNED_LONGS_EQUAL(0, r.invalid_command_ticks);
+}
+
 TEST(MujocoClosedLoop, TheLegsMomentumObserverReadsMujocosGroundForces) {
   // S1 on MuJoCo, the firmware told the A1's legs: over 3 s of the push, the sum of the feet's
   // forces the observer reads against MuJoCo's contact forces on the feet, tick by tick.
@@ -190,8 +223,8 @@ TEST(MujocoClosedLoop, OnLegsWithMassTheBoxEstimateHelpsThePushItWasToldWrong) {
   CHECK_TRUE(learned.metrics.success);
   CHECK_TRUE(told.metrics.success);
   CHECK_TRUE(learned.metrics.rms_pos_err_m <= 1.1 * told.metrics.rms_pos_err_m);
-  // The 15 %: 8.27 kg and 0.314 since the balance reads the feet from the legs'
-  // momentum (10.01 kg with massless legs, 9.40 kg with the legs' statics).
+  // The 15 %: 8.82 kg and 0.294 since the box tips about its edges (8.27 kg and 0.314
+  // on its pads alone; 10.01 kg with massless legs, 9.40 kg with the legs' statics).
   CHECK_TRUE(std::fabs(e.mass_kg - 8.0) <= 0.15 * 8.0);
   CHECK_TRUE(std::fabs(e.mu - 0.3) <= 0.15 * 0.3);
   CHECK_TRUE(learned.box_estimate_counters.updates > 100);
