@@ -108,7 +108,7 @@ struct EntryActions {
 inline constexpr double kHoldStandSpeed_mps = 0.25;
 /// A box that leans on the head is let go: the hold is 6 cm behind the trunk (which clears the
 /// face of a box leaning 5 degrees at the head's 0.3 m height, 2.6 cm), and the robot trots in
-/// place there. Held pressed against the head, the standing robot fell in 9 of 15 such holds on
+/// place there. Held pressed against the head, the standing robot fell in 8 of 15 such holds on
 /// the multibody plant; let go on four feet put down where the push left them, 20-30 s later.
 inline constexpr double kBoxRelease_m = 0.06;
 /// `why`: the fault that ends the mode (the supervisor's last_fault()), for a hold.

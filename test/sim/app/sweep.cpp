@@ -714,11 +714,19 @@ control::PushCheck true_box_check(const RunSample& r) {
 
 namespace {
 
+// Every verdict of the check, in its enum's order: the rows of sweep.md's table.
 constexpr control::PushCheck kPushChecks[] = {
-    control::PushCheck::Ok,           control::PushCheck::BadBox,          control::PushCheck::TooNarrow,
-    control::PushCheck::TooDeepToSteer, control::PushCheck::TooLarge,      control::PushCheck::TooHeavyForPush,
-    control::PushCheck::TooHeavyForFeet, control::PushCheck::TooLow,       control::PushCheck::TooTall,
-    control::PushCheck::TipsUnderPush};
+    control::PushCheck::Ok,
+    control::PushCheck::BadBox,
+    control::PushCheck::TooNarrow,
+    control::PushCheck::TooDeepToSteer,
+    control::PushCheck::TooLarge,
+    control::PushCheck::TooHeavyForPush,
+    control::PushCheck::TooHeavyForFeet,
+    control::PushCheck::TooLow,
+    control::PushCheck::TooTall,
+    control::PushCheck::TipsUnderPush,
+};
 
 // A binned dimension of the runs.
 struct Dimension {

@@ -194,13 +194,11 @@ TEST(SweepPlan, OneCommandPerRunAndControllerEachWithItsOwnFolder) {
 }
 
 TEST(SweepPlan, TheSampledBoxIsCheckedNotTheOneTheFirmwareIsTold) {
-  // Told 5 kg at mu 0.2 (which passes), the run's firmware pushes whatever was sampled. A box
-  // 0.3 m deep at mu 0.6, pushed at the head's 0.3 m height, has its centre of pressure at
-  // about 0.3 x 0.6 = 0.18 m ahead of its centre, beyond the 0.15 m to its front edge.
+  // The check takes the sampled box alone: what a run's firmware is told (--assumed-*) is not
+  // an input. A box 0.3 m deep at mu 0.6, pushed at the head's 0.3 m height, has its centre of
+  // pressure at about 0.3 x 0.6 = 0.18 m ahead of its centre, beyond the 0.15 m to its front edge.
   sw::Settings s;
   s.runs = 1;
-  s.assumed_box_mass_kg = 5.0;
-  s.assumed_mu = 0.2;
   sw::RunSample r = sw::sample_run(s, 0);
   r.box_mass_kg = 5.0;
   r.box_depth_m = 0.3;
