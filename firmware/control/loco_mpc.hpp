@@ -28,6 +28,9 @@ struct RobotParams {
   Eigen::Vector3d inertia_diag_kgm2{0.0168, 0.0565, 0.064};
   double head_reach_m = 0.28;   ///< trunk origin to the contact point, along body x
   double stand_height_m = 0.30;
+  /// The trunk's height for the push that follows a box tipping at stand height (its lower
+  /// push point lowers the tipping moment in proportion); 0: no lower push.
+  double low_push_height_m = 0.25;
   double foot_ground_z_m = 0.02;  ///< foot-sphere centre on flat ground
 };
 
@@ -106,6 +109,9 @@ class LocoMpc {
 
   void configure(const RobotParams& robot, const BoxParams& box, const LocoMpcParams& params);
   const LocoMpcParams& params() const { return params_; }
+  /// The trunk height the reference holds (RobotParams::stand_height_m until changed).
+  void set_stand_height(double height_m) { robot_.stand_height_m = height_m; }
+  double stand_height_m() const { return robot_.stand_height_m; }
   void reset() { have_solution_ = false; }
   /// WCET hook: every solve runs all of its capped iterations (RiccatiIpm::set_cap_path).
   void set_qp_cap_path(bool on) { workspace_.set_cap_path(on); }

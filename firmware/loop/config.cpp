@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "firmware/control/stand_up.hpp"
+
 namespace locopush::loop {
 
 const char* to_string(ControllerKind c) {
@@ -34,6 +36,13 @@ ConfigStatus check(const FirmwareConfig& config, int path_waypoints) {
   // The step must be at least the solve period (each solve moves the plan on by at most one
   // step) and short enough for the 0.3 s gait to be seen over the horizon.
   if (!std::isfinite(config.mpc_dt_s) || config.mpc_dt_s < config.stage1.solve_period_s || config.mpc_dt_s > 0.1) {
+    return ConfigStatus::BadParams;
+  }
+  // A lower push (0: none) stands below the stand height, within the legs' reach.
+  const double low = config.robot.low_push_height_m;
+  double low_q[hal::kNumJoints];
+  if (low != 0.0 && (!std::isfinite(low) || !(low > 0.0 && low < config.robot.stand_height_m) ||
+                     !control::stand_pose_joints(low, low_q))) {
     return ConfigStatus::BadParams;
   }
   return ConfigStatus::Ok;

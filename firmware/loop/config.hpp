@@ -55,7 +55,8 @@ enum class ConfigStatus : std::uint8_t { Ok, BadGait, BadPath, BadParams };
 const char* to_string(ConfigStatus s);
 /// The checks Firmware::configure makes before it takes a configuration: a path of two
 /// waypoints or more, a box the head can push (positive sizes and mass, mu >= 0, room on the
-/// face), a finite offset rate, and an MPC step between the solve period and 0.1 s.
+/// face), a finite offset rate, an MPC step between the solve period and 0.1 s, and a lower
+/// push height (if any) below the stand height that the legs reach.
 ConfigStatus check(const FirmwareConfig& config, int path_waypoints);
 
 /// Counters of everything the firmware rejected or fell back on.

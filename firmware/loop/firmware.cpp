@@ -42,7 +42,9 @@ ConfigStatus Firmware<S1, S2>::configure(const FirmwareConfig& config, const con
   const double mocap_sigma_m = config.estimator.mocap_pos_sigma_m;
   if (!box_learning_.configure(config.box_learning, config.box, mocap_sigma_m)) return ConfigStatus::BadParams;
   legs_.configure(config.legs);
-  supervisor_.configure(config.supervisor);
+  SupervisorParams sp = config.supervisor;
+  sp.lower_push_after_tip = config.robot.low_push_height_m != 0.0;
+  supervisor_.configure(sp);
   mpc_.configure(config_, path);
   return ConfigStatus::Ok;
 }
@@ -151,6 +153,7 @@ void Firmware<S1, S2>::safety() {
   in.stalled = push_.verdict.stalled;
   in.push_unsafe = push_.verdict.unsafe;
   in.box_tipping = push_.verdict.box_tipping;
+  in.box_upright = box_.valid && box_.tilt_rad <= kBoxUpright_rad;
   const PlanOutcome plan = mpc_.take_outcome();
   in.plan_failed = plan.failed;
   in.plan_ok = plan.ok;
@@ -161,6 +164,7 @@ void Firmware<S1, S2>::safety() {
   in.path_done = push_.path_done;
   in.stop_requested = stop_requested_;
   supervisor_.update(in);
+  if (supervisor_.push_lowered()) mpc_.lower_push();
   if (supervisor_.entered()) {
     apply_entry_actions(entry_actions(supervisor_.previous_mode(), supervisor_.mode(),
                                       robot_.velocity_mps.head<2>().norm() > kHoldStandSpeed_mps, supervisor_.last_fault()));

@@ -65,6 +65,7 @@ void MpcTask<S1, S2>::configure(const FirmwareConfig& c, const control::Path& pa
   for (int leg = 0; leg < kNumLegs; ++leg) {
     in2_.hip_offset_body_m[leg] = model::hip_position_body(static_cast<model::Leg>(leg));
   }
+  trunk_height_m_ = height_target_m_ = c.robot.stand_height_m;
   have_plan_ = solving_ = false;
   released_.valid = false;
   released_.state_time_us = -1;
@@ -167,6 +168,11 @@ void MpcTask<S1, S2>::run_stage2(std::uint32_t frame) {
     solving_ = false;
     const Mode m = snapshot_.mode;
     const bool runs = m == Mode::Balance || m == Mode::Push || m == Mode::Hold || m == Mode::Approach;
+    // The reference height steps toward its target once per period (a lowered push).
+    const double step = kTrunkLowerRate_mps * kMpcPeriodTicks * kTickUs * 1e-6;
+    const double gap = height_target_m_ - trunk_height_m_;
+    trunk_height_m_ = std::fabs(gap) <= step ? height_target_m_ : trunk_height_m_ + (gap > 0.0 ? step : -step);
+    stage2_.set_stand_height(trunk_height_m_);
     if (runs && have_plan_ && snapshot_.trunk_valid) {
       in2_.x0 = control::predict_trunk(snapshot_.trunk, delay_s_);
       for (int leg = 0; leg < kNumLegs; ++leg) in2_.foot_world_m[leg] = snapshot_.foot_world_m[leg];

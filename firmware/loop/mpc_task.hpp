@@ -122,6 +122,12 @@ class MpcTask {
   static constexpr double kHoldDecel_mps2 = 1.0;
   void restart_reference(const control::BoxPlanarState& box) { planner_.start_push(box); }
   void reset_stage1() { stage1_.reset(); }
+  /// From now on the trunk's reference height moves to RobotParams::low_push_height_m at
+  /// kTrunkLowerRate_mps (the supervisor's lower push after a box tipped).
+  void lower_push() { height_target_m_ = config_.robot.low_push_height_m; }
+  static constexpr double kTrunkLowerRate_mps = 0.1;
+  /// The trunk height stage 2's reference holds this period.
+  double trunk_height_m() const { return trunk_height_m_; }
   /// Stage 1 plans with the estimated mass and friction once the estimator has used any data
   /// (before that, with the box as told). Only the hierarchical MPC's stage 1 uses them.
   void use_box_estimate(const estimation::BoxParamsEstimate& e) {
@@ -185,6 +191,8 @@ class MpcTask {
   int max_fallbacks_ = 3;
   double delay_s_ = kPlanDelayTicks * kTickUs * 1e-6;
   double dt_s_ = S1::kDt;
+  double trunk_height_m_ = 0.0;   ///< stage 2's reference height now
+  double height_target_m_ = 0.0;  ///< where it moves to
   control::ContactOptimizer<S1> stage1_{};
   control::LocoMpc<S2> stage2_{};
   control::BoxPlanner<N> planner_{};

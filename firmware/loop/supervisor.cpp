@@ -156,7 +156,13 @@ Mode Supervisor::update(const SupervisorInput& in) {
       if (in.mocap_stale) { fault(Fault::MocapStale, Mode::Hold, in.now_us); break; }
       if (overrun_fault) { fault(Fault::Overruns, Mode::Hold, in.now_us); break; }
       if (in.push_unsafe) { fault(Fault::PushUnsafe, Mode::Hold, in.now_us); break; }
-      if (in.box_tipping) { fault(Fault::BoxTips, Mode::Hold, in.now_us); break; }
+      if (in.box_tipping) {
+        // The first tip lowers the push (when allowed); the hold waits for the box to stand.
+        tip_retry_ = params_.lower_push_after_tip && !push_lowered_;
+        if (tip_retry_) push_lowered_ = true;
+        fault(Fault::BoxTips, Mode::Hold, in.now_us);
+        break;
+      }
       if (in.plan_failed) {
         if (++plan_fallbacks_ > params_.max_plan_fallbacks) {
           fault(Fault::SolverFailed, Mode::Hold, in.now_us);
@@ -185,8 +191,16 @@ Mode Supervisor::update(const SupervisorInput& in) {
       switch (hold_reason_) {
         case Fault::Stop:
         case Fault::PathDone:
-        case Fault::BoxTips:  // pushed again at the head's height, it tips again
           break;  // stays until the operator acts
+        case Fault::BoxTips:
+          // Pushed again at the same height it tips again: once lower, then for the operator.
+          if (tip_retry_ && in_mode >= params_.box_settle_us && in.box_upright && !in.mocap_stale &&
+              !overrun_fault && recoveries_ < params_.max_recoveries) {
+            tip_retry_ = false;
+            ++recoveries_;
+            enter(Mode::Approach, in.now_us);
+          }
+          break;
         case Fault::MocapStale:
           if (mocap_resumed) enter(in.head_on_face ? Mode::Push : Mode::Approach, in.now_us);
           break;

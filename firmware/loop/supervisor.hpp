@@ -36,7 +36,8 @@ enum class Fault : std::uint8_t {
   LegControl,       ///< leg control was handed non-finite inputs (its output was damping) -> Damping
   Stall,            ///< no progress along the path for a while -> Hold, then Approach
   PushUnsafe,       ///< the trunk tilts or the feet cannot hold the push -> Hold, then Approach
-  BoxTips,          ///< the box leans under the push: pushed on, it turns over -> Hold, for the operator
+  BoxTips,          ///< the box leans under the push: pushed on, it turns over -> Hold; once pushed
+                    ///< lower (lower_push_after_tip), then for the operator
 };
 inline constexpr int kFaultCount = 18;
 const char* to_string(Fault f);
@@ -56,6 +57,12 @@ struct SupervisorParams {
   /// Recoveries (a hold for lost contact, a stall or an unsafe push, then a new approach) in one
   /// run; beyond this the robot holds for good and waits for the operator.
   int max_recoveries = 20;
+  /// A box that tips at the head's height is pushed once more with the trunk lowered (the
+  /// executive sets this from RobotParams::low_push_height_m). The hold lets the box go, waits
+  /// box_settle_us and until the box stands upright, then approaches again; a second tip holds
+  /// for the operator.
+  bool lower_push_after_tip = false;
+  hal::TimeUs box_settle_us = 1000000;
   bool auto_push = true;                  ///< Balance -> Push without an operator command
 };
 
@@ -84,6 +91,7 @@ struct SupervisorInput {
   bool stalled = false;                  ///< the push monitor: no progress along the path
   bool push_unsafe = false;              ///< the push monitor: tilt or overload
   bool box_tipping = false;              ///< the push monitor: the box leans under the push
+  bool box_upright = false;              ///< the box stands level again (its lean within kBoxUpright_rad)
   bool leg_control_failed = false;       ///< leg control reported bad input last tick
   bool path_done = false;
   bool stop_requested = false;
@@ -111,6 +119,8 @@ inline constexpr double kHoldStandSpeed_mps = 0.25;
 /// place there. Held pressed against the head, the standing robot fell in 8 of 15 such holds on
 /// the multibody plant; let go on four feet put down where the push left them, 20-30 s later.
 inline constexpr double kBoxRelease_m = 0.06;
+/// A box let go stands again once it leans less than this (a quarter of the tip guard's 4 degrees).
+inline constexpr double kBoxUpright_rad = 1.0 * 3.14159265358979323846 / 180.0;
 /// `why`: the fault that ends the mode (the supervisor's last_fault()), for a hold.
 constexpr EntryActions entry_actions(Mode from, Mode to, bool trunk_moving = false, Fault why = Fault::Stop) {
   EntryActions a;
@@ -157,8 +167,12 @@ class Supervisor {
   /// max_plan_fallbacks.
   int plan_fallbacks() const { return plan_fallbacks_; }
   Fault last_fault() const { return last_fault_; }
-  /// New approaches after a hold for lost contact, a stall, an unsafe push or failed plans.
+  /// New approaches after a hold for lost contact, a stall, an unsafe push, failed plans or a
+  /// box that tipped.
   int recoveries() const { return recoveries_; }
+  /// The push is to be made with the trunk lowered: set when a box tipped and
+  /// lower_push_after_tip allows one lower push; it stays set for the rest of the run.
+  bool push_lowered() const { return push_lowered_; }
   bool has_fault() const { return has_fault_; }
   std::uint32_t fault_count(Fault f) const { return fault_counts_[static_cast<int>(f)]; }
 
@@ -183,6 +197,8 @@ class Supervisor {
   std::uint32_t tick_ = 0;
   Fault hold_reason_ = Fault::Stop;
   int recoveries_ = 0;
+  bool push_lowered_ = false;
+  bool tip_retry_ = false;  ///< the BoxTips hold ends in the lower push's approach
   std::uint32_t fault_counts_[kFaultCount] = {};
 };
 

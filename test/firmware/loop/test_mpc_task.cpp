@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 
+#include <cmath>
 #include <limits>
 #include <memory>
 
@@ -78,6 +79,26 @@ TEST(MpcTask, StageTwoPlansFromTheTrunkPredictedOverTheDelay) {
   DOUBLES_EQUAL(0.2 * delay, x0(S::px), 1e-12);
   DOUBLES_EQUAL(-0.1 * delay, x0(S::py), 1e-12);
   DOUBLES_EQUAL(0.5 * delay, x0(S::yaw), 1e-12);
+}
+
+TEST(MpcTask, ALoweredPushTakesTheTrunksReferenceDownAtItsRateAndStopsAtTheLowHeight) {
+  task->hold_at({0.0, 0.0, 0.0});
+  period(Mode::Hold, 0);
+  using S = control::Stage2Qp::State;
+  DOUBLES_EQUAL(config.robot.stand_height_m, task->released().out.reference[1](S::pz), 1e-12);
+  task->lower_push();
+  const double per_period = Task::kTrunkLowerRate_mps * loop::kMpcPeriodTicks * loop::kTickUs * 1e-6;
+  const double drop = config.robot.stand_height_m - config.robot.low_push_height_m;
+  CHECK_TRUE(drop > 0.04);
+  for (int i = 1; i <= 10; ++i) {
+    period(Mode::Hold, 3000 * i);
+    DOUBLES_EQUAL(config.robot.stand_height_m - i * per_period, task->trunk_height_m(), 1e-12);
+    DOUBLES_EQUAL(task->trunk_height_m(), task->released().out.reference[1](S::pz), 1e-12);
+  }
+  const int periods = static_cast<int>(std::ceil(drop / per_period));
+  for (int i = 11; i <= periods + 5; ++i) period(Mode::Hold, 3000 * i);
+  DOUBLES_EQUAL(config.robot.low_push_height_m, task->trunk_height_m(), 1e-12);
+  DOUBLES_EQUAL(config.robot.low_push_height_m, task->released().out.reference[Task::N](S::pz), 1e-12);
 }
 
 TEST(MpcTask, APushPeriodPlansTheBoxWithStageOneAndReportsAFreshPlan) {

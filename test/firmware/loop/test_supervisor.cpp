@@ -196,8 +196,8 @@ TEST(Supervisor, StopAndPathEndHoldUntilTheOperatorActs) {
 }
 
 TEST(Supervisor, ABoxTippingUnderThePushHoldsUntilTheOperatorActs) {
-  // Pushed again at the head's height it would tip again: no new approach after the hold's
-  // settling time (a lost contact re-approaches after 300 ms), and nothing while approaching.
+  // Without a lower push: pushed again at the head's height it would tip again, so no new
+  // approach after the hold's settling time (a lost contact re-approaches after 300 ms).
   reach_push();
   SupervisorInput leaning = healthy(0);
   leaning.box_tipping = true;
@@ -206,6 +206,50 @@ TEST(Supervisor, ABoxTippingUnderThePushHoldsUntilTheOperatorActs) {
   CHECK(run_healthy(2000000) == Mode::Hold);
   CHECK_EQUAL(1u, sup.fault_count(Fault::BoxTips));
   CHECK_EQUAL(0, sup.recoveries());
+  CHECK_FALSE(sup.push_lowered());  // lower_push_after_tip is off by default
+}
+
+TEST(Supervisor, ABoxThatTippedIsPushedOnceLowerAfterItStandsAgainThenHeldForTheOperator) {
+  SupervisorParams p;
+  p.lower_push_after_tip = true;
+  sup.configure(p);
+  reach_push();
+  CHECK_FALSE(sup.push_lowered());
+  SupervisorInput leaning = healthy(0);
+  leaning.box_tipping = true;
+  CHECK(step(leaning) == Mode::Hold);
+  CHECK_TRUE(sup.push_lowered());
+  // Still leaning on the floor's edge: no approach, however long the hold.
+  for (int i = 0; i < 2000; ++i) CHECK(step(healthy(0)) == Mode::Hold);
+  SupervisorInput standing = healthy(0);
+  standing.box_upright = true;
+  CHECK(step(standing) == Mode::Approach);
+  CHECK_EQUAL(1, sup.recoveries());
+  CHECK(step(standing) == Mode::Push);  // head on the face, aligned
+  // Pushed low it tips again: this hold waits for the operator.
+  CHECK(step(leaning) == Mode::Hold);
+  for (int i = 0; i < 3000; ++i) CHECK(step(standing) == Mode::Hold);
+  CHECK_EQUAL(2u, sup.fault_count(Fault::BoxTips));
+  CHECK_EQUAL(1, sup.recoveries());
+  CHECK_TRUE(sup.push_lowered());
+}
+
+TEST(Supervisor, TheLowerPushWaitsTheBoxsSettlingTimeEvenWhenItStandsAtOnce) {
+  SupervisorParams p;
+  p.lower_push_after_tip = true;
+  p.box_settle_us = 800000;
+  sup.configure(p);
+  reach_push();
+  SupervisorInput leaning = healthy(0);
+  leaning.box_tipping = true;
+  CHECK(step(leaning) == Mode::Hold);
+  const TimeUs held_at = now;
+  SupervisorInput standing = healthy(0);
+  standing.box_upright = true;
+  while (step(standing) == Mode::Hold) {
+  }
+  CHECK(sup.mode() == Mode::Approach);
+  CHECK_EQUAL(800000, now - held_at);
 }
 
 TEST_GROUP(Schedule){};
@@ -319,5 +363,19 @@ TEST(ConfigCheck, TheFirmwareRefusesAConfigurationItCannotRun) {
   c.mpc_dt_s = 0.2;  // longer than 0.1 s
   CHECK(check(c, 2) == ConfigStatus::BadParams);
   c.mpc_dt_s = 0.001;  // shorter than the solve period
+  CHECK(check(c, 2) == ConfigStatus::BadParams);
+  // The lower push: none (0), or below the stand height and within the legs' reach.
+  c = ok;
+  c.robot.low_push_height_m = 0.0;
+  CHECK(check(c, 2) == ConfigStatus::Ok);
+  c.robot.low_push_height_m = 0.22;
+  CHECK(check(c, 2) == ConfigStatus::Ok);
+  c.robot.low_push_height_m = 0.32;  // above the 0.30 m stand
+  CHECK(check(c, 2) == ConfigStatus::BadParams);
+  c.robot.low_push_height_m = 0.01;  // the legs cannot fold that far
+  CHECK(check(c, 2) == ConfigStatus::BadParams);
+  c.robot.low_push_height_m = -0.2;
+  CHECK(check(c, 2) == ConfigStatus::BadParams);
+  c.robot.low_push_height_m = std::numeric_limits<double>::quiet_NaN();
   CHECK(check(c, 2) == ConfigStatus::BadParams);
 }

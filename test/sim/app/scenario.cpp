@@ -668,6 +668,8 @@ RunResult run(const RunSpec& spec) {
   r.contact_losses = firmware.supervisor().fault_count(loop::Fault::ContactLost);
   r.unsafe_pushes = firmware.supervisor().fault_count(loop::Fault::PushUnsafe);
   r.box_tips = firmware.supervisor().fault_count(loop::Fault::BoxTips);
+  r.push_lowered = firmware.supervisor().push_lowered();
+  r.final_trunk_height_m = firmware.stage2_mpc().stand_height_m();
   r.log_dropped = firmware.log().dropped();
   r.invalid_command_ticks = loop->invalid_command_ticks();
   r.box_estimate = firmware.box_learning().estimate();
@@ -936,6 +938,8 @@ bool write_metrics_json(const std::string& file, const RunSpec& spec, const RunR
   key("contact_losses", std::to_string(r.contact_losses));
   key("unsafe_pushes", std::to_string(r.unsafe_pushes));
   key("box_tips", std::to_string(r.box_tips));
+  key("push_lowered", r.push_lowered ? "true" : "false");
+  key("trunk_height_end_m", num(r.final_trunk_height_m));
   key("counters", "{\"stage1_solves\": " + std::to_string(c.stage1_solves) +
                       ", \"stage2_solves\": " + std::to_string(c.stage2_solves) +
                       ", \"stage1_failures\": " + std::to_string(c.stage1_failures) +

@@ -237,6 +237,8 @@ struct RunResult {
   std::uint32_t contact_losses = 0;
   std::uint32_t unsafe_pushes = 0;
   std::uint32_t box_tips = 0;  ///< pushes stopped because the box leaned (the supervisor's BoxTips)
+  bool push_lowered = false;   ///< a tip lowered the push (the supervisor's push_lowered())
+  double final_trunk_height_m = 0.0;  ///< stage 2's reference height at the end
   std::uint32_t log_dropped = 0;
   std::uint32_t invalid_command_ticks = 0;
   /// The firmware's estimate of the box's mass and friction at the end of the run.

@@ -105,34 +105,77 @@ TEST(MujocoClosedLoop, TheHierarchicalMpcPushesS1AtMu05WithinTheTargets) {
   UNSIGNED_LONGS_EQUAL(0, r.invalid_command_ticks);
 }
 
-TEST(MujocoClosedLoop, ABoxThatTipsUnderThePushIsLeftStandingAndTheRobotWaits) {
-  // S1 with a box 0.3 m deep at mu 0.56: pushed at the head's 0.3 m height it turns over its
-  // front edge (the pushability check's ratio 1.15). Told mu 0.45, the firmware accepts it and
-  // pushes; it must see the box lean, stop, step back so that the box stands free, and hold
-  // for the operator, trotting in place. Without the box_tipping verdict the box ends on its
-  // side (180 degrees of heading error); held pressed against the head, or let go with four
-  // feet down, the robot fell 20-30 s later (docs/loop.md). 30 s covers that.
+namespace {
+
+// S1 on MuJoCo with a box 0.3 m deep at `mu`, the firmware told mu 0.45 (which it accepts),
+// for 30 s: long enough for a robot held pressed against a leaning box, or let go with four
+// feet down, to fall (it did 20-30 s later; docs/loop.md).
+app::RunResult tipping_run(double mu) {
   app::RunSpec spec;
   spec.scenario = app::Scenario::Straight;
   spec.controller = loop::ControllerKind::Hmpc;
   spec.plant = "mujoco";
   spec.box_depth_m = 0.3;
-  spec.box_mu = 0.56;
+  spec.box_mu = mu;
   spec.assumed_box_mu = 0.45;
   spec.duration_s = 30.0;
-  const app::RunResult r = app::run(spec);
+  return app::run(spec);
+}
+
+double largest_lean(const app::RunResult& r) {
+  double lean = 0.0;
+  for (const app::TickSample& s : r.samples) lean = std::max(lean, static_cast<double>(s.row.box_tilt));
+  return lean;
+}
+
+}  // namespace
+
+TEST(MujocoClosedLoop, ABoxThatTipsAtTheHeadsHeightIsLetGoAndPushedToTheEndWithTheTrunkLowered) {
+  // At mu 0.56, pushed at the head's 0.3 m height the box turns over its front edge (the
+  // pushability check's ratio 1.15); at the lower push's 0.25 m the ratio is 0.95. The firmware
+  // must see it lean, stop, step back so that it stands free, lower the trunk, and push it to
+  // the end. Without the box_tipping verdict the box ends on its side.
+  const app::RunResult r = tipping_run(0.56);
   CHECK_TRUE_TEXT(r.ok, r.error.c_str());
   UNSIGNED_LONGS_EQUAL(1, r.box_tips);
+  CHECK_TRUE(r.push_lowered);
+  DOUBLES_EQUAL(loop::FirmwareConfig{}.robot.low_push_height_m, r.final_trunk_height_m, 1e-12);
+  CHECK_EQUAL(1, r.recoveries);
+  CHECK_TRUE(r.metrics.arrived);
+  CHECK_FALSE(r.metrics.fell);
+  // Pushed low it leans no further than the pushes that deliver their box do (2.4 degrees).
+  double low_lean = 0.0;
+  for (const app::TickSample& s : r.samples) {
+    if (static_cast<Mode>(s.row.mode) == Mode::Push && s.row.robot_ref_p[2] < 0.26f) {
+      low_lean = std::max(low_lean, static_cast<double>(s.row.box_tilt));
+    }
+  }
+  const double lean = largest_lean(r);
+  std::printf("\n  MuJoCo S1, 0.3 m box at mu 0.56 told 0.45: largest lean %.1f deg, %.1f deg pushed low, RMS error %.1f cm",
+              lean * 57.2958, low_lean * 57.2958, r.metrics.rms_pos_err_m * 100.0);
+  CHECK_TRUE(lean < 0.2);  // caught well before it turns over (about 37 degrees)
+  CHECK_TRUE(std::fabs(r.samples.back().truth.box_yaw_rad) < 0.2);
+  CHECK_TRUE(low_lean < 0.045);
+  UNSIGNED_LONGS_EQUAL(0, r.invalid_command_ticks);
+}
+
+TEST(MujocoClosedLoop, ABoxThatTipsEvenPushedLowIsLeftStandingAndTheRobotWaits) {
+  // At mu 0.7 the box tips at the lower push's 0.25 m as well (ratio 1.2): after the second
+  // tip the robot lets it go again and holds for the operator, trotting in place.
+  const app::RunResult r = tipping_run(0.7);
+  CHECK_TRUE_TEXT(r.ok, r.error.c_str());
+  UNSIGNED_LONGS_EQUAL(2, r.box_tips);
+  CHECK_TRUE(r.push_lowered);
+  CHECK_EQUAL(1, r.recoveries);
   CHECK_FALSE(r.metrics.fell);
   CHECK_FALSE(r.metrics.arrived);
   const app::TickSample& last = r.samples.back();
   CHECK(static_cast<Mode>(last.row.mode) == Mode::Hold);
-  double lean = 0.0;
-  for (const app::TickSample& s : r.samples) lean = std::max(lean, static_cast<double>(s.row.box_tilt));
-  std::printf("\n  MuJoCo S1, 0.3 m box at mu 0.56 told 0.45: largest lean %.1f deg, at the end %.2f deg", lean * 57.2958,
+  const double lean = largest_lean(r);
+  std::printf("\n  MuJoCo S1, 0.3 m box at mu 0.7 told 0.45: largest lean %.1f deg, at the end %.2f deg", lean * 57.2958,
               static_cast<double>(last.row.box_tilt) * 57.2958);
-  CHECK_TRUE(lean < 0.2);                 // caught well before it turns over (about 37 degrees)
-  CHECK_TRUE(last.row.box_tilt < 0.01);   // and it stands on its own again
+  CHECK_TRUE(lean < 0.2);
+  CHECK_TRUE(last.row.box_tilt < 0.01);  // it stands on its own again
   CHECK_FALSE(last.truth.head_active);
   CHECK_TRUE(std::fabs(last.truth.box_yaw_rad) < 0.2);
   UNSIGNED_LONGS_EQUAL(0, r.invalid_command_ticks);
