@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 
+#include "firmware/model/a1_params.hpp"
 #include "firmware/model/angles.hpp"
 
 namespace locopush::control {
@@ -71,6 +72,8 @@ bool input_finite(const LocoMpcInput<N>& in) {
 
 }  // namespace
 
+Vector3d RobotParams::a1_com_offset() { return {model::a1::kComOffsetX_m, model::a1::kComOffsetY_m, 0.0}; }
+
 Vector3d trunk_reference_position(const BoxPlanarState& box, double d_m, double box_depth_m,
                                   const RobotParams& robot) {
   const double c = std::cos(box.yaw_rad), s = std::sin(box.yaw_rad);
@@ -130,10 +133,11 @@ void LocoMpc<Qp>::build(const Input& in, Output& out) {
   }
   out.reference[N].template segment<4>(S::wz) = out.reference[N - 1].template segment<4>(S::wz);
 
-  // Trunk origin to the contact point on the head, world axes, at the attitude measured now.
-  const Vector3d head_lever =
-      rot_z(in.x0.rpy_rad.z()) * rot_y(in.x0.rpy_rad.y()) * rot_x(in.x0.rpy_rad.x()) *
-      Vector3d(robot_.head_reach_m, 0.0, 0.0);
+  // The centre of mass to the contact point on the head, and from the trunk origin to the
+  // centre of mass, world axes, at the attitude measured now.
+  const Matrix3d R0 = rot_z(in.x0.rpy_rad.z()) * rot_y(in.x0.rpy_rad.y()) * rot_x(in.x0.rpy_rad.x());
+  const Vector3d com_lever = R0 * robot_.com_offset_body_m;
+  const Vector3d head_lever = R0 * Vector3d(robot_.head_reach_m, 0.0, 0.0) - com_lever;
 
   bool lifted[kNumLegs] = {false, false, false, false};
   for (int k = 0; k < N; ++k) {
@@ -197,7 +201,7 @@ void LocoMpc<Qp>::build(const Input& in, Output& out) {
         foot = p_lin + Rz * in.hip_offset_body_m[i];
         foot.z() = robot_.foot_ground_z_m;
       }
-      Bc.block<3, 3>(6, 3 * i) = I_world_inv * skew(foot - p_lin);
+      Bc.block<3, 3>(6, 3 * i) = I_world_inv * skew(foot - p_lin - com_lever);
       Bc.block<3, 3>(9, 3 * i) = Matrix3d::Identity() / m;
     }
 

@@ -118,6 +118,14 @@ inline constexpr LinkCom kHipCom_FR = {-0.003311, -0.000635, 3.1e-05};
 inline constexpr LinkCom kThighCom_FR = {-0.003237, 0.022327, -0.027326};
 inline constexpr LinkCom kCalfCom = {0.006435, 0.0, -0.107388};
 
+/// The whole robot's centre of mass across the trunk's axes, from the trunk origin [m]: the
+/// trunk link's offset weighted by its share of the mass. The legs mirror each other across
+/// both axes (to a few tenths of a millimetre standing), so they add nothing here; the trunk's
+/// 4.1 mm to the left puts the robot's centre 1.8 mm left of the origin. The height is left
+/// out: along gravity it makes no moment with the trunk level.
+inline constexpr double kComOffsetX_m = kTrunkMass_kg * kTrunkCom.x_m / kTotalMass_kg;
+inline constexpr double kComOffsetY_m = kTrunkMass_kg * kTrunkCom.y_m / kTotalMass_kg;
+
 /// Hip, thigh, calf, foot: masses, and inertias about the centres of mass in the link frames
 /// as the URDF gives them for the front right leg (xx, yy, zz, xy, xz, yz). The mirrored legs
 /// flip the products as their centres of mass flip: xy and yz with the side, xy and xz with

@@ -391,6 +391,7 @@ loop::FirmwareConfig firmware_config(const RobotConfig& c) {
   f.box.mu = c.box_mu;
   f.box.height_m = c.box_height_m;
   f.box_learning.balance = loop::BalanceModel::a1();  // the real robot's legs have mass
+  f.robot.com_offset_body_m = control::RobotParams::a1_com_offset();  // and its trunk's off centre
   return f;
 }
 

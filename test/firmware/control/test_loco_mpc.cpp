@@ -76,6 +76,37 @@ TEST(LocoMpc, StanceForcesLeanAgainstTheBoxReactionOnFourFeet) {
   DOUBLES_EQUAL(s.robot.mass_kg * params.gravity_mps2, sum.z(), 2.0);
 }
 
+TEST(LocoMpc, TheFeetCarryTheWeightUnderACentreOfMassOffTheTrunkOrigin) {
+  // Standing still, the feet's normal forces centre under the centre of mass: with it 1 cm to
+  // the left of the trunk origin and 2 cm ahead, the force-weighted mean foot is there too.
+  // (About the origin instead, the left feet carry too little and the trunk rolls left.)
+  for (const Vector3d& offset : {Vector3d(0.0, 0.0, 0.0), Vector3d(0.02, 0.01, 0.0)}) {
+    SteadyPush s(0.0, 0.0, 0.0, GaitType::Stand);
+    s.robot.com_offset_body_m = offset;
+    mpc.configure(s.robot, s.box, params);
+    CHECK(mpc.solve(s.in, out) == LocoStatus::Ok);
+    double fz = 0.0;
+    Vector3d moment = Vector3d::Zero();
+    for (int i = 0; i < 4; ++i) {
+      fz += out.grf_world_N[0][i].z();
+      moment += out.grf_world_N[0][i].z() * (s.in.foot_world_m[i] - s.in.x0.position_m);
+    }
+    const Vector3d centre = moment / fz;
+    std::printf("\n  centre of mass at (%.3f, %.3f): feet's centre (%.4f, %.4f)", offset.x(), offset.y(), centre.x(),
+                centre.y());
+    DOUBLES_EQUAL(offset.x(), centre.x(), 1e-3);
+    DOUBLES_EQUAL(offset.y(), centre.y(), 1e-3);
+  }
+}
+
+TEST(LocoMpc, TheA1sCentreOfMassIsItsTrunksOffsetByItsShareOfTheMass) {
+  const Vector3d c = RobotParams::a1_com_offset();
+  DOUBLES_EQUAL(6.0 * 0.0041 / 13.74, c.y(), 1e-5);  // a1.urdf's trunk: 6 kg at 4.1 mm left
+  DOUBLES_EQUAL(0.0, c.x(), 1e-12);
+  DOUBLES_EQUAL(0.0, c.z(), 1e-12);
+  CHECK_TRUE(RobotParams{}.com_offset_body_m.isZero());  // the SRBD plant's body
+}
+
 TEST(LocoMpc, TrottingForcesBalanceThePushOverTheGaitCycle) {
   // On one diagonal pair a forward push below the centre of mass also needs a sideways force
   // (its roll moment), so the balance holds over the horizon (one gait cycle), not per step.

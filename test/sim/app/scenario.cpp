@@ -578,6 +578,8 @@ RunResult run(const RunSpec& spec) {
     // The firmware's force balance is told the robot this plant simulates: a1.xml's A1, legs
     // of 1.9 kg with the URDF's joint friction (a --model file of other masses is not told).
     cfg.firmware.box_learning.balance = loop::BalanceModel::a1();
+    // And its centre of mass: a1.xml's trunk carries its 6 kg 4.1 mm to the left.
+    cfg.firmware.robot.com_offset_body_m = control::RobotParams::a1_com_offset();
 #else
     return fail("this build has no MuJoCo plant (libmujoco-dev was not found when it was configured)");
 #endif

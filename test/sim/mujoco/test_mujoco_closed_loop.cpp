@@ -103,6 +103,20 @@ TEST(MujocoClosedLoop, TheHierarchicalMpcPushesS1AtMu05WithinTheTargets) {
   CHECK_TRUE(m.rms_heading_err_deg < 3.0);
   LONGS_EQUAL(0, m.heap_allocs_after_init);
   UNSIGNED_LONGS_EQUAL(0, r.invalid_command_ticks);
+  // The trot holds the trunk level across: a1.xml's trunk carries its mass 4.1 mm to the
+  // left, and with stage 2's lever arms about the trunk origin the push rolled 2.0 degrees to
+  // that side on the mean (0.4 with them about the centre of mass).
+  double roll_sum = 0.0;
+  int pushing = 0;
+  for (const app::TickSample& s : r.samples) {
+    if (static_cast<Mode>(s.row.mode) != Mode::Push) continue;
+    roll_sum += s.row.robot_rpy[0];
+    ++pushing;
+  }
+  CHECK_TRUE(pushing > 5000);
+  const double mean_roll = roll_sum / pushing;
+  std::printf("\n  MuJoCo S1 at mu 0.5: mean roll while pushing %.2f deg", mean_roll * 57.2958);
+  CHECK_TRUE(std::fabs(mean_roll) < 0.015);
 }
 
 namespace {
