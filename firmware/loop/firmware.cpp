@@ -43,7 +43,7 @@ ConfigStatus Firmware<S1, S2>::configure(const FirmwareConfig& config, const con
   if (!box_learning_.configure(config.box_learning, config.box, mocap_sigma_m)) return ConfigStatus::BadParams;
   legs_.configure(config.legs);
   SupervisorParams sp = config.supervisor;
-  sp.lower_push_after_tip = config.robot.low_push_height_m != 0.0;
+  sp.lower_push_after_tip = sp.lower_push_after_tip && config.robot.low_push_height_m != 0.0;
   supervisor_.configure(sp);
   mpc_.configure(config_, path);
   return ConfigStatus::Ok;

@@ -58,10 +58,10 @@ struct SupervisorParams {
   /// run; beyond this the robot holds for good and waits for the operator.
   int max_recoveries = 20;
   /// A box that tips at the head's height is pushed once more with the trunk lowered (the
-  /// executive sets this from RobotParams::low_push_height_m). The hold lets the box go, waits
-  /// box_settle_us and until the box stands upright, then approaches again; a second tip holds
-  /// for the operator.
-  bool lower_push_after_tip = false;
+  /// executive keeps this only with a RobotParams::low_push_height_m to lower to). The hold
+  /// lets the box go, waits box_settle_us and until the box stands upright, then approaches
+  /// again; a second tip holds for the operator. Off: every tip holds for the operator.
+  bool lower_push_after_tip = true;
   hal::TimeUs box_settle_us = 1000000;
   bool auto_push = true;                  ///< Balance -> Push without an operator command
 };

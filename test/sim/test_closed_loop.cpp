@@ -220,6 +220,23 @@ TEST(ClosedLoop, IsolatedStageTwoFailuresOnTheWayToTheBoxDoNotAddUpToAHold) {
   CHECK_TRUE(loop->all_commands_valid());
 }
 
+TEST(ClosedLoop, TheLowerPushAfterATipNeedsAHeightToLowerTo) {
+  // Both knobs must allow it: the supervisor's lower_push_after_tip and a low_push_height_m.
+  const struct {
+    bool allowed;
+    double height_m;
+    bool lowers;
+  } cases[] = {{true, 0.25, true}, {true, 0.0, false}, {false, 0.25, false}};
+  for (const auto& k : cases) {
+    sim::ClosedLoopConfig c = straight_config(0.0, 0.3);
+    c.firmware.supervisor.lower_push_after_tip = k.allowed;
+    c.firmware.robot.low_push_height_m = k.height_m;
+    sim::ClosedLoop l(c);
+    CHECK_TRUE(l.config_error() == nullptr);
+    CHECK_EQUAL(k.lowers, l.firmware().supervisor().params().lower_push_after_tip);
+  }
+}
+
 TEST(ClosedLoop, ANegativeOrNonFiniteOffsetRateIsRefusedAtConfiguration) {
   for (double rate : {-0.1, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
     sim::ClosedLoopConfig c = straight_config(0.0, 0.3);

@@ -197,23 +197,26 @@ TEST(Supervisor, StopAndPathEndHoldUntilTheOperatorActs) {
 
 TEST(Supervisor, ABoxTippingUnderThePushHoldsUntilTheOperatorActs) {
   // Without a lower push: pushed again at the head's height it would tip again, so no new
-  // approach after the hold's settling time (a lost contact re-approaches after 300 ms).
+  // approach after the hold's settling time (a lost contact re-approaches after 300 ms), even
+  // once the box stands again.
+  SupervisorParams p;
+  p.lower_push_after_tip = false;
+  sup.configure(p);
   reach_push();
   SupervisorInput leaning = healthy(0);
   leaning.box_tipping = true;
   CHECK(step(leaning) == Mode::Hold);
   CHECK(sup.last_fault() == Fault::BoxTips);
-  CHECK(run_healthy(2000000) == Mode::Hold);
+  SupervisorInput standing = healthy(0);
+  standing.box_upright = true;
+  for (int i = 0; i < 2000; ++i) CHECK(step(standing) == Mode::Hold);
   CHECK_EQUAL(1u, sup.fault_count(Fault::BoxTips));
   CHECK_EQUAL(0, sup.recoveries());
-  CHECK_FALSE(sup.push_lowered());  // lower_push_after_tip is off by default
+  CHECK_FALSE(sup.push_lowered());
 }
 
 TEST(Supervisor, ABoxThatTippedIsPushedOnceLowerAfterItStandsAgainThenHeldForTheOperator) {
-  SupervisorParams p;
-  p.lower_push_after_tip = true;
-  sup.configure(p);
-  reach_push();
+  reach_push();  // the default parameters lower the push
   CHECK_FALSE(sup.push_lowered());
   SupervisorInput leaning = healthy(0);
   leaning.box_tipping = true;
@@ -236,7 +239,6 @@ TEST(Supervisor, ABoxThatTippedIsPushedOnceLowerAfterItStandsAgainThenHeldForThe
 
 TEST(Supervisor, TheLowerPushWaitsTheBoxsSettlingTimeEvenWhenItStandsAtOnce) {
   SupervisorParams p;
-  p.lower_push_after_tip = true;
   p.box_settle_us = 800000;
   sup.configure(p);
   reach_push();

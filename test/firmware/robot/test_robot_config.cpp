@@ -149,6 +149,14 @@ TEST(RobotConfig, TheRobotsForceBalanceKnowsTheA1sLegsHaveMassAndFriction) {
   CHECK_TRUE(b.observer_gain_per_s > 0.0);  // the feet from the legs' momentum
 }
 
+TEST(RobotConfig, TheRobotsStageTwoKnowsTheA1sCentreOfMassIsOffItsTrunkOrigin) {
+  RobotConfig c;
+  CHECK_TRUE(parse("path_file = p\n", c).ok());
+  const Eigen::Vector3d com = robot::firmware_config(c).robot.com_offset_body_m;
+  DOUBLES_EQUAL(0.00179, com.y(), 1e-5);  // the trunk's 4.1 mm to the left, 6 kg of 13.74
+  CHECK_TRUE(loop::FirmwareConfig{}.robot.com_offset_body_m.isZero());  // the SRBD plant's body
+}
+
 TEST(RobotConfig, TheBoxHeightGoesIntoTheFirmwareConfig) {
   RobotConfig c;
   DOUBLES_EQUAL(0.4, c.box_height_m, 0.0);

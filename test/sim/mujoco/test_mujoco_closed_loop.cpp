@@ -157,7 +157,8 @@ TEST(MujocoClosedLoop, ABoxThatTipsAtTheHeadsHeightIsLetGoAndPushedToTheEndWithT
   CHECK_EQUAL(1, r.recoveries);
   CHECK_TRUE(r.metrics.arrived);
   CHECK_FALSE(r.metrics.fell);
-  // Pushed low it leans no further than the pushes that deliver their box do (2.4 degrees).
+  // Pushed low it leans no further than pushes at the stand height that deliver their box
+  // (2.4 degrees at most in the 200-run sweep).
   double low_lean = 0.0;
   for (const app::TickSample& s : r.samples) {
     if (static_cast<Mode>(s.row.mode) == Mode::Push && s.row.robot_ref_p[2] < 0.26f) {
