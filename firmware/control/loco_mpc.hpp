@@ -34,8 +34,9 @@ struct RobotParams {
   double foot_ground_z_m = 0.02;  ///< foot-sphere centre on flat ground
   /// The robot's centre of mass from the trunk origin, body axes: stage 2's lever arms (the
   /// feet's and the head's) are about it. Zero for the SRBD plant's body; a1_com_offset() for
-  /// the A1, whose trunk carries its mass 4.1 mm to the left (left out, the trot on MuJoCo
-  /// rolled 2 degrees to that side, and a hard push rolled it on to the push monitor's limit).
+  /// the A1, whose trunk carries its mass 4.1 mm to the left (left out, the trot on the
+  /// multibody plant rolled 2 degrees to that side, and a hard push rolled it on to the push
+  /// monitor's limit).
   Eigen::Vector3d com_offset_body_m = Eigen::Vector3d::Zero();
   static Eigen::Vector3d a1_com_offset();
 };
