@@ -5,7 +5,6 @@
 
 #include <Eigen/Geometry>
 
-#include "firmware/model/a1_params.hpp"
 #include "firmware/model/angles.hpp"
 
 namespace locopush::control {
@@ -71,8 +70,6 @@ bool input_finite(const LocoMpcInput<N>& in) {
 }
 
 }  // namespace
-
-Vector3d RobotParams::a1_com_offset() { return {model::a1::kComOffsetX_m, model::a1::kComOffsetY_m, 0.0}; }
 
 Vector3d trunk_reference_position(const BoxPlanarState& box, double d_m, double box_depth_m,
                                   const RobotParams& robot) {

@@ -19,6 +19,7 @@
 #include "firmware/control/contact_optimizer.hpp"
 #include "firmware/control/gait.hpp"
 #include "firmware/control/qp_stages.hpp"
+#include "firmware/model/a1_params.hpp"
 #include "mpc/qp_types.hpp"
 
 namespace locopush::control {
@@ -38,7 +39,7 @@ struct RobotParams {
   /// multibody plant rolled 2 degrees to that side, and a hard push rolled it on to the push
   /// monitor's limit).
   Eigen::Vector3d com_offset_body_m = Eigen::Vector3d::Zero();
-  static Eigen::Vector3d a1_com_offset();
+  static Eigen::Vector3d a1_com_offset() { return {model::a1::kComOffsetX_m, model::a1::kComOffsetY_m, 0.0}; }
 };
 
 /// The weights and limits of stage 2: a table a user may retune at run time.
