@@ -68,8 +68,10 @@ class IpmDriver {
   bool cap_path() const { return cap_path_; }
   static constexpr double kCapPathMuFloor = 1e-6;
   /// A warm-started solve that still has more than this fraction of its starting mean
-  /// complementarity after St::kWarmRestartIterations iterations restarts cold.
+  /// complementarity after St::kWarmRestartIterations iterations, or of the one it had halfway
+  /// there, restarts cold.
   static constexpr double kWarmRestartProgress = 0.1;
+  static constexpr int kWarmRestartHalfway = St::kWarmRestartIterations / 2;
 
  protected:
   enum class Rhs : std::uint8_t { Affine, Corrector };
@@ -96,6 +98,7 @@ class IpmDriver {
   int it_ = 0;
   int cap_ = 0;
   double mu_start_ = 0.0;  ///< mean complementarity of the starting point
+  double mu_halfway_ = 0.0;  ///< and of the iterate after kWarmRestartHalfway iterations
   bool in_progress_ = false;
   bool evaluated_ = false;  ///< meas_ holds the residuals of the current iterate
   bool cap_path_ = false;
@@ -186,6 +189,7 @@ bool IpmDriver<Derived, St>::begin(const Problem& p, const QpOptions& options) {
   if (cap_ > St::kMaxIterations) cap_ = St::kMaxIterations;
   if (cap_ < 0) cap_ = 0;
   mu_start_ = -1.0;  // set by the first evaluation
+  mu_halfway_ = -1.0;  // set by the evaluation after kWarmRestartHalfway iterations
   in_progress_ = true;
   return true;
 }
@@ -213,6 +217,7 @@ bool IpmDriver<Derived, St>::iterate(const Problem& p, int max_steps) {
       meas_ = self().evaluate(p);
       evaluated_ = true;
       if (mu_start_ < 0.0) mu_start_ = meas_.mu;
+      if (it_ == kWarmRestartHalfway && mu_halfway_ < 0.0) mu_halfway_ = meas_.mu;
       // Converged: stationarity relative to the size of the gradients, primal residuals
       // relative to the size of the iterate, and a duality gap (n mu) relative to the cost.
       QpResiduals& tol = result_.tolerances;
@@ -235,11 +240,13 @@ bool IpmDriver<Derived, St>::iterate(const Problem& p, int max_steps) {
       // A warm start can stall: a step's input jumps between its two bounds on every
       // iteration, both multipliers large, and the mean complementarity stays put while the
       // other residuals are met (docs/solver.md, "Warm restart"). Past the spec's count, a
-      // solve whose mean complementarity has not fallen to kWarmRestartProgress of its start
+      // solve whose mean complementarity has not fallen to kWarmRestartProgress of its start,
+      // or of its value halfway there (a first step can take it down tenfold and then stall),
       // restarts cold, once, its iterations still counted against the same cap. Not on the
       // cap path, whose every iteration must be a plain one.
       if (warm_started_ && !cap_path_ && St::kWarmRestartIterations > 0 && it_ >= St::kWarmRestartIterations &&
-          meas_.mu > kWarmRestartProgress * mu_start_) {
+          (meas_.mu > kWarmRestartProgress * mu_start_ ||
+           (mu_halfway_ >= 0.0 && meas_.mu > kWarmRestartProgress * mu_halfway_))) {
         warm_started_ = false;
         self().start_cold(p);
         evaluated_ = false;

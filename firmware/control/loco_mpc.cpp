@@ -11,9 +11,9 @@ namespace locopush::control {
 
 namespace {
 
-using Vec13 = Eigen::Matrix<double, 13, 1>;
-using Mat13 = Eigen::Matrix<double, 13, 13>;
-using Mat13x12 = Eigen::Matrix<double, 13, 12>;
+using VecX = Eigen::Matrix<double, Stage2Qp::nx, 1>;
+using MatXX = Eigen::Matrix<double, Stage2Qp::nx, Stage2Qp::nx>;
+using MatXU = Eigen::Matrix<double, Stage2Qp::nx, Stage2Qp::nu>;
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
@@ -88,7 +88,7 @@ void LocoMpc<Qp>::configure(const RobotParams& robot, const BoxParams& box, cons
 
 template <class Qp>
 void LocoMpc<Qp>::build(const Input& in, Output& out) {
-  static_assert(Qp::nx == 13 && Qp::nu == 12, "stage 2 is the 13-state SRBD with four feet");
+  static_assert(Qp::nx == 12 && Qp::nu == 12, "stage 2 is the 12-state SRBD with four feet");
   auto& p = problem_;
   const double dt = params_.dt_s;
   const double m = robot_.mass_kg;
@@ -96,12 +96,12 @@ void LocoMpc<Qp>::build(const Input& in, Output& out) {
   const double mu = params_.mu_foot;
   const Matrix3d I_body = robot_.inertia_diag_kgm2.asDiagonal();
 
-  p.x0 << in.x0.rpy_rad, in.x0.position_m, in.x0.omega_world_radps, in.x0.velocity_mps, -g;
+  p.x0 << in.x0.rpy_rad, in.x0.position_m, in.x0.omega_world_radps, in.x0.velocity_mps;
 
-  Vec13 q_diag;
+  VecX q_diag;
   q_diag << params_.q_roll_pitch, params_.q_roll_pitch, params_.q_yaw, params_.q_pxy, params_.q_pxy,
       params_.q_pz, params_.q_omega, params_.q_omega, params_.q_omega_z, params_.q_vxy,
-      params_.q_vxy, params_.q_vz, 0.0;
+      params_.q_vxy, params_.q_vz;
 
   // References: the trunk behind the planned contact point, yaw along the box.
   double yaw_prev = in.x0.rpy_rad.z();
@@ -114,21 +114,22 @@ void LocoMpc<Qp>::build(const Input& in, Output& out) {
     yaw_prev = yaw;
     BoxPlanarState b_unwrapped = b;
     b_unwrapped.yaw_rad = yaw;
-    Vec13& r = out.reference[k];
+    VecX& r = out.reference[k];
     r << 0.0, 0.0, yaw, trunk_reference_position(b_unwrapped, d, box_.depth_m, robot_), 0.0, 0.0,
-        b.yaw_rate_radps, b.vx_mps, b.vy_mps, 0.0, -g;
+        b.yaw_rate_radps, b.vx_mps, b.vy_mps, 0.0;
   }
 
   // Velocities consistent with the reference positions (the box's motion plus the change of
   // the contact offset), by differences along the horizon.
   using S = typename Qp::State;
   for (int k = 0; k < N; ++k) {
-    Vec13& r = out.reference[k];
+    VecX& r = out.reference[k];
     r.template segment<3>(S::vx) = (out.reference[k + 1].template segment<3>(S::px) - r.template segment<3>(S::px)) / dt;
     r(S::vz) = 0.0;  // stand height is constant
     r(S::wz) = (out.reference[k + 1](S::yaw) - r(S::yaw)) / dt;
   }
   out.reference[N].template segment<4>(S::wz) = out.reference[N - 1].template segment<4>(S::wz);
+  static_assert(S::wz + 4 == Qp::nx, "wz, vx, vy, vz end the state");
 
   // The centre of mass to the contact point on the head, and from the trunk origin to the
   // centre of mass, world axes, at the attitude measured now.
@@ -138,7 +139,7 @@ void LocoMpc<Qp>::build(const Input& in, Output& out) {
 
   bool lifted[kNumLegs] = {false, false, false, false};
   for (int k = 0; k < N; ++k) {
-    const Vec13& ref = out.reference[k];
+    const VecX& ref = out.reference[k];
     const double yaw = ref(S::yaw);
     const Vector3d p_ref = ref.template segment<3>(S::px);
     // Lever arms about where the trunk will be: its measured position now, carried along with
@@ -148,16 +149,12 @@ void LocoMpc<Qp>::build(const Input& in, Output& out) {
     const Matrix3d Rz = rot_z(yaw);
     const Matrix3d I_world_inv = (Rz * I_body * Rz.transpose()).inverse();
 
-    Mat13 Ac = Mat13::Zero();
-    Ac.block<3, 3>(0, 6) = Rz.transpose();
-    Ac.block<3, 3>(3, 9) = Matrix3d::Identity();
-    Ac(11, 12) = 1.0;
-    Mat13x12 Bc = Mat13x12::Zero();
-    Vec13 cc = Vec13::Zero();
+    MatXU Bc = MatXU::Zero();
+    VecX cc = VecX::Zero();
     const double box_yaw = in.plan.box[k].yaw_rad;
     const Vector3d reaction(-in.plan.f_c_N[k] * std::cos(box_yaw), -in.plan.f_c_N[k] * std::sin(box_yaw),
                             0.0);
-    cc.template segment<3>(9) = reaction / m;
+    cc.template segment<3>(9) = reaction / m - Vector3d(0.0, 0.0, g);
     // The reaction acts at the head, not at the centre of mass: its moment about the trunk,
     // with the head where the present attitude puts it (a nose-down trunk lowers the head, and
     // the push then pitches it further down: left out, that moment tipped the trunk 0.5 rad).
@@ -203,29 +200,25 @@ void LocoMpc<Qp>::build(const Input& in, Output& out) {
     }
 
     // Exact zero-order-hold discretisation, A = e^{Ac dt}, Gamma = int_0^dt e^{Ac s} ds, from
-    // Ac's structure: its only nonzero blocks are Rz^T (attitude from angular velocity), I
-    // (position from velocity) and the gravity column (11, 12), so Ac^2 has the single entry
-    // (5, 12) = 1 and Ac^3 = 0. Bc and cc are zero outside rows 6..11, where Ac^2 is zero, so
+    // Ac's structure: its only nonzero blocks are Rz^T (attitude from angular velocity) and I
+    // (position from velocity), so Ac^2 = 0. Bc and cc (gravity included) are zero outside
+    // rows 6..11, which Ac maps to rows 0..5, so
     //   B = Gamma Bc: rows 0..2 = dt^2/2 Rz^T Bc(6..8), rows 3..5 = dt^2/2 Bc(9..11),
-    //                 rows 6..11 = dt Bc(6..11), row 12 = 0; and the same for c.
-    // (General 13x13 products here cost a sixth of stage 2's time.)
+    //                 rows 6..11 = dt Bc(6..11); and the same for c.
+    // (General 12x12 products here cost a sixth of stage 2's time.)
     const double h2 = 0.5 * dt * dt;
-    Mat13& A = p.A[k];
+    MatXX& A = p.A[k];
     A.setIdentity();
     A.template block<3, 3>(0, 6) = Rz.transpose() * dt;
     A.template block<3, 3>(3, 9) = Matrix3d::Identity() * dt;
-    A(11, 12) = dt;
-    A(5, 12) = h2;
     auto& B = p.B[k];
     B.template block<3, 12>(0, 0).noalias() = (h2 * Rz.transpose()).lazyProduct(Bc.template block<3, 12>(6, 0));
     B.template block<3, 12>(3, 0) = h2 * Bc.template block<3, 12>(9, 0);
     B.template block<6, 12>(6, 0) = dt * Bc.template block<6, 12>(6, 0);
-    B.template block<1, 12>(12, 0).setZero();
-    Vec13& c = p.c[k];
+    VecX& c = p.c[k];
     c.template segment<3>(0).noalias() = (h2 * Rz.transpose()).lazyProduct(cc.template segment<3>(6));
     c.template segment<3>(3) = h2 * cc.template segment<3>(9);
     c.template segment<6>(6) = dt * cc.template segment<6>(6);
-    c(12) = 0.0;
 
     p.Q[k] = q_diag;
     p.q[k] = -q_diag.cwiseProduct(ref);

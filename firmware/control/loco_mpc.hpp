@@ -2,12 +2,14 @@
 // et al. 2018) whose dynamics carry the box's predicted reaction and whose reference is the
 // contact point the box plan asks for (docs/model-notes.md).
 //
-//   x = [roll, pitch, yaw, p (3), omega_world (3), v (3), g],  u = [f_FR, f_FL, f_RR, f_RL]
+//   x = [roll, pitch, yaw, p (3), omega_world (3), v (3)],  u = [f_FR, f_FL, f_RR, f_RL]
 //   Theta' = Rz(yaw_k)^T omega,  p' = v,  omega' = I_W,k^-1 sum (r_i,k - p_ref,k) x f_i,
-//   v' = sum f_i / m + g e_z - (f_c,k / m) e1(psi_box,k),  g' = 0
+//   v' = sum f_i / m + g e_z - (f_c,k / m) e1(psi_box,k)
 // with the world inertia rotated by the reference yaw, lever arms from the feet's planned
-// positions to the reference trunk position, and the reaction as a per-step affine term.
-// Exact ZOH: the continuous A satisfies A^3 = 0.
+// positions to the reference trunk position, and the reaction and gravity as a per-step affine
+// term. (The spec's 13th state, g with g' = 0, is a constant: it sits in c_k instead, which
+// is the same QP with one state fewer; docs/model-notes.md.) Exact ZOH: the continuous A
+// satisfies A^2 = 0.
 // Constraints: friction pyramid |f_x|, |f_y| <= mu f_z and f_min <= f_z <= f_max on stance feet;
 // swing feet have their forces fixed to zero (the solver drops them from the Newton step).
 #pragma once
@@ -90,8 +92,8 @@ struct LocoMpcInput {
 template <int N>
 struct LocoMpcOutput {
   Eigen::Vector3d grf_world_N[N][kNumLegs];
-  Eigen::Matrix<double, 13, 1> predicted[N + 1];
-  Eigen::Matrix<double, 13, 1> reference[N + 1];
+  Eigen::Matrix<double, Stage2Qp::nx, 1> predicted[N + 1];
+  Eigen::Matrix<double, Stage2Qp::nx, 1> reference[N + 1];
   mpc::QpResult qp{};
   bool valid = false;
 };

@@ -43,7 +43,7 @@ TEST(AllStagesInOneBinary, Stage1Stage2AndTheGeneralStructureEachSolve) {
   DOUBLES_EQUAL(0.03, s2::kDt, 0.0);
   DOUBLES_EQUAL(0.1, sg::kDt, 0.0);
   LONGS_EQUAL(7, s1::nx);
-  LONGS_EQUAL(13, s2::nx);
+  LONGS_EQUAL(12, s2::nx);
   LONGS_EQUAL(4, sg::nx);
   // Stage 2's feet are fixed or free as a whole: five Riccati steps, not thirteen.
   LONGS_EQUAL(4, s2::Structure::kNumInputGroups);

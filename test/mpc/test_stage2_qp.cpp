@@ -114,8 +114,8 @@ TEST(Stage2Qp, RejectsDynamicsWithANonzeroWhereTheSpecDeclaresAZero) {
   std::vector<std::function<double&(s2::Problem&)>> outside = {
       [](s2::Problem& p) -> double& { return p.A[2](5, 0); },   // height from roll
       [](s2::Problem& p) -> double& { return p.A[0](6, 9); },   // body rate from velocity
-      [](s2::Problem& p) -> double& { return p.A[9](12, 3); },  // gravity state from position
-      [](s2::Problem& p) -> double& { return p.B[4](12, 2); },  // gravity state from a force
+      [](s2::Problem& p) -> double& { return p.A[9](11, 5); },  // vertical speed from height
+      [](s2::Problem& p) -> double& { return p.B[4](11, 0); },  // vertical speed from an x force
       [](s2::Problem& p) -> double& { return p.B[7](3, 1); },   // x position from a y force
   };
   for (const auto& entry : outside) {
@@ -128,7 +128,7 @@ TEST(Stage2Qp, RejectsDynamicsWithANonzeroWhereTheSpecDeclaresAZero) {
   // A negative zero is still a zero.
   *problem = good;
   problem->A[2](5, 0) = -0.0;
-  problem->B[4](12, 2) = -0.0;
+  problem->B[4](11, 0) = -0.0;
   CHECK_TRUE(solve().status == QpStatus::Solved);
 }
 
@@ -157,7 +157,7 @@ TEST(Stage2Qp, RejectsNanOrInfInEveryDataFieldBeforeAnyArithmetic) {
       [](s2::Problem& p) -> double& { return p.x0(5); },
       [](s2::Problem& p) -> double& { return p.A[3](2, 7); },
       [](s2::Problem& p) -> double& { return p.B[9](11, 4); },
-      [](s2::Problem& p) -> double& { return p.c[0](12); },
+      [](s2::Problem& p) -> double& { return p.c[0](11); },
       [](s2::Problem& p) -> double& { return p.Q[s2::N](3); },
       [](s2::Problem& p) -> double& { return p.Q[1](0); },
       [](s2::Problem& p) -> double& { return p.R[6](8); },

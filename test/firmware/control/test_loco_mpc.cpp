@@ -241,10 +241,10 @@ TEST(LocoMpc, LiteralThreeMillisecondStepSolves) {
   gait.request(GaitType::Trot);
   gait.horizon_contacts(0.003, in3.contact);
   CHECK(fast.solve(in3, o) == LocoStatus::Ok);
-  // The step enters the dynamics: over one step gravity (state 12) moves v_z by dt and p_z by
-  // dt^2 / 2 per unit.
-  DOUBLES_EQUAL(0.003, fast.problem().A[0](11, 12), 1e-15);
-  DOUBLES_EQUAL(0.5 * 0.003 * 0.003, fast.problem().A[0](5, 12), 1e-15);
+  // The step enters the dynamics: over one step gravity (the affine term; the push is level)
+  // takes g dt from v_z and g dt^2 / 2 from p_z.
+  DOUBLES_EQUAL(-0.003 * params.gravity_mps2, fast.problem().c[0](11), 1e-15);
+  DOUBLES_EQUAL(-0.5 * 0.003 * 0.003 * params.gravity_mps2, fast.problem().c[0](5), 1e-15);
   // A 30 ms horizon sees little of a sag, so it carries less of the weight than the 0.3 s one;
   // it must still push up and forward.
   CHECK_TRUE(force_sum(o, 0).z() > 0.5 * s.robot.mass_kg * params.gravity_mps2);

@@ -214,7 +214,6 @@ Stage2Params random_stage2_params(Rng& rng, bool aggressive) {
   s.qdiag(5) = rng.uni(40.0, 60.0);
   for (int i = 6; i < 9; ++i) s.qdiag(i) = rng.uni(0.1, 1.0);
   for (int i = 9; i < 12; ++i) s.qdiag(i) = rng.uni(1.0, 10.0);
-  s.qdiag(12) = 0.0;
   s.qNdiag = rng.uni(1.0, 5.0) * s.qdiag;
   s.rdiag = VectorXd::Zero(kStage2Nu);
   for (int i = 0; i < kStage2Nu; ++i) s.rdiag(i) = rng.uni(1e-5, 1e-4);
@@ -234,7 +233,6 @@ OcpProblem build_stage2(const Stage2Params& prm, const std::vector<Stage2Step>& 
     MatrixXd Ac = MatrixXd::Zero(kStage2Nx, kStage2Nx);
     Ac.block<3, 3>(0, 6) = Rz.transpose();
     Ac.block<3, 3>(3, 9) = Matrix3d::Identity();
-    Ac(11, 12) = 1.0;
     MatrixXd Bc = MatrixXd::Zero(kStage2Nx, kStage2Nu);
     for (int i = 0; i < 4; ++i) {
       Bc.block<3, 3>(6, 3 * i) = inv_world * skew(st.lever[static_cast<size_t>(i)]);
@@ -242,6 +240,7 @@ OcpProblem build_stage2(const Stage2Params& prm, const std::vector<Stage2Step>& 
     }
     VectorXd cc = VectorXd::Zero(kStage2Nx);
     cc.segment<2>(9) = -(st.f_c / prm.m) * e1(st.psi_box);
+    cc(11) = -kGravity;
     zoh_nilpotent(Ac, Bc, cc, kStageDt, p.A[k], p.B[k], p.c[k]);
 
     p.Q[k] = prm.qdiag.asDiagonal();
@@ -288,7 +287,7 @@ OcpProblem build_stage2(const Stage2Params& prm, const std::vector<Stage2Step>& 
 VectorXd robot_state(const Vector3d& theta, const Vector3d& pos, const Vector3d& omega,
                      const Vector3d& vel) {
   VectorXd x(kStage2Nx);
-  x << theta, pos, omega, vel, -kGravity;
+  x << theta, pos, omega, vel;
   return x;
 }
 
@@ -729,7 +728,7 @@ std::vector<OcpProblem> stage2_sequence(std::uint64_t seed, int count) {
   DriftingError err;
   err.e = VectorXd::Zero(kStage2Nx);
   err.sigma = VectorXd::Zero(kStage2Nx);
-  err.sigma << 0.002, 0.002, 0.002, 0.0005, 0.0005, 0.0005, 0.01, 0.01, 0.01, 0.003, 0.003, 0.003, 0.0;
+  err.sigma << 0.002, 0.002, 0.002, 0.0005, 0.0005, 0.0005, 0.01, 0.01, 0.01, 0.003, 0.003, 0.003;
 
   auto body = [&](double t) {
     const Vector2d xy = path.position(t);

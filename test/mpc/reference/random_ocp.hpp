@@ -21,7 +21,7 @@ constexpr int kStage1Nx = 7;
 constexpr int kStage1Nu = 2;
 // Stage 2 (robot SRBD): x = [roll, pitch, yaw, px, py, pz, wx, wy, wz, vx, vy, vz, g],
 // u = [f_FR, f_FL, f_RR, f_RL] (each [fx, fy, fz], world frame); 4 friction rows per foot.
-constexpr int kStage2Nx = 13;
+constexpr int kStage2Nx = 12;
 constexpr int kStage2Nu = 12;
 constexpr int kStage2Nc = 16;
 // General small structure.

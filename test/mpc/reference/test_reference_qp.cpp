@@ -609,16 +609,14 @@ TEST(RandomOcpGenerators, Stage2ProblemsHaveTheStatedStructure) {
     for (std::uint64_t seed = 0; seed < 10; ++seed) {
       const OcpProblem p = random_stage2(seed, v);
       LONGS_EQUAL(10, p.N);
-      LONGS_EQUAL(13, p.nx);
+      LONGS_EQUAL(12, p.nx);
       LONGS_EQUAL(12, p.nu);
       LONGS_EQUAL(16, p.nc);
       LONGS_EQUAL(0, p.nc_N);
-      DOUBLES_EQUAL(-9.81, p.x0(12), 0.0);
       const auto stance = stage2_stance(p);
       for (int k = 0; k <= p.N; ++k) {
         CHECK_TRUE(p.Q[k].isDiagonal(0.0));
         CHECK_TRUE(p.Q[k].diagonal().minCoeff() >= 0.0);
-        DOUBLES_EQUAL(0.0, p.Q[k](12, 12), 0.0);
       }
       for (int k = 0; k < p.N; ++k) {
         CHECK_TRUE(p.R[k].isDiagonal(0.0));
@@ -626,8 +624,9 @@ TEST(RandomOcpGenerators, Stage2ProblemsHaveTheStatedStructure) {
         CHECK_TRUE(p.S[k].isZero(0.0));
         CHECK_TRUE(p.C[k].isZero(0.0));
         DOUBLES_EQUAL(0.03, p.A[k](3, 9), 1e-15);    // p <- v
-        DOUBLES_EQUAL(0.03, p.A[k](11, 12), 1e-15);  // vz <- g
-        DOUBLES_EQUAL(0.03 * 0.03 / 2, p.A[k](5, 12), 1e-15);
+        // Gravity (no vertical push): vz falls by g dt and pz by g dt^2 / 2 per step.
+        DOUBLES_EQUAL(-0.03 * 9.81, p.c[k](11), 1e-15);
+        DOUBLES_EQUAL(-0.03 * 0.03 / 2 * 9.81, p.c[k](5), 1e-15);
         const double fc = std::hypot(p.c[k](9), p.c[k](10)) / 0.03 * 12.0;  // ~ f_c (m ~ 12)
         CHECK_TRUE(fc <= 60.0 * 12.0 / 11.5 + 1e-9);
         int n_stance = 0;
