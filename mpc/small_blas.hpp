@@ -1,7 +1,7 @@
 // Small fixed-size matrix kernels for the Riccati recursion.
 //
 // Eigen's general product paths (operator*) are tuned for large matrices; at the sizes of a
-// horizon step (7..13 states, up to 12 inputs) they cost about twice as much as its
+// horizon step (7..12 states, up to 12 inputs) they cost about twice as much as its
 // coefficient-based lazy products on fixed sizes, which sum each packet of the result in
 // registers in one pass. A loop of separate column updates is no better: each update is a
 // pass through memory. The kernels below are lazy products, and the symmetric ones form the

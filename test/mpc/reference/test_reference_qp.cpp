@@ -603,6 +603,62 @@ TEST(RandomOcpGenerators, Stage1ProblemsHaveTheStatedStructure) {
   CHECK_FALSE(random_stage1(1, Stage1Variant::AffineTerm).c[3].isZero(0.0));
 }
 
+// The spec's stage 2 has a 13th state g (g' = 0, no weight) that carries gravity into p_z and
+// v_z; the solver's 12 states have it in c_k instead. Put the state back (x0 gets -9.81, A a
+// column that moves p_z by dt^2/2 and v_z by dt per unit of it, c loses what that column
+// adds) and the reference solver must find the same forces and the same trajectory.
+TEST(RandomOcpGenerators, Stage2WithTheSpecsGravityStateIsTheSameQp) {
+  const double g = 9.81, dt = 0.03;
+  for (Stage2Variant v : {Stage2Variant::Nominal, Stage2Variant::ChangingContacts}) {
+    for (std::uint64_t seed = 0; seed < 3; ++seed) {
+      const OcpProblem p12 = random_stage2(seed, v);
+      OcpProblem p13;
+      p13.resize(p12.N, 13, p12.nu, p12.nc, p12.nc_N);
+      p13.x0.head(12) = p12.x0;
+      p13.x0(12) = -g;
+      for (int k = 0; k <= p12.N; ++k) {
+        p13.Q[k].topLeftCorner(12, 12) = p12.Q[k];
+        p13.q[k].head(12) = p12.q[k];
+        p13.lb[k] = p12.lb[k];
+        p13.ub[k] = p12.ub[k];
+        if (k < p12.N) {
+          p13.A[k].topLeftCorner(12, 12) = p12.A[k];
+          p13.A[k](12, 12) = 1.0;
+          p13.A[k](5, 12) = 0.5 * dt * dt;
+          p13.A[k](11, 12) = dt;
+          p13.B[k].topRows(12) = p12.B[k];
+          p13.c[k].head(12) = p12.c[k];
+          p13.c[k](5) += 0.5 * dt * dt * g;
+          p13.c[k](11) += dt * g;
+          p13.S[k].topRows(12) = p12.S[k];
+          p13.R[k] = p12.R[k];
+          p13.r[k] = p12.r[k];
+          p13.D[k] = p12.D[k];
+          p13.C[k].leftCols(12) = p12.C[k];
+          p13.lbu[k] = p12.lbu[k];
+          p13.ubu[k] = p12.ubu[k];
+        }
+      }
+      const ReferenceResult r12 = solve_reference(p12);
+      const ReferenceResult r13 = solve_reference(p13);
+      CHECK_TRUE(r12.status == RefStatus::Solved);
+      CHECK_TRUE(r13.status == RefStatus::Solved);
+      double du = 0.0, dx = 0.0, f = 0.0;
+      for (int k = 0; k < p12.N; ++k) {
+        du = std::max(du, (r12.sol.u[k] - r13.sol.u[k]).lpNorm<Eigen::Infinity>());
+        f = std::max(f, r12.sol.u[k].lpNorm<Eigen::Infinity>());
+      }
+      for (int k = 0; k <= p12.N; ++k) {
+        dx = std::max(dx, (r12.sol.x[k] - r13.sol.x[k].head(12)).lpNorm<Eigen::Infinity>());
+        DOUBLES_EQUAL(-g, r13.sol.x[k](12), 1e-9);
+      }
+      CHECK_TRUE(f > 10.0);           // the feet carry the weight: a problem with forces in it
+      CHECK_TRUE(du <= 1e-5 * f);     // newtons
+      CHECK_TRUE(dx <= 1e-7);         // metres, radians and their rates
+    }
+  }
+}
+
 TEST(RandomOcpGenerators, Stage2ProblemsHaveTheStatedStructure) {
   for (Stage2Variant v : {Stage2Variant::Nominal, Stage2Variant::ManyActiveFriction, Stage2Variant::ChangingContacts,
                           Stage2Variant::FourStance}) {
