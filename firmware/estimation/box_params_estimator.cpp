@@ -151,30 +151,58 @@ BoxParamsStatus BoxParamsEstimator::on_no_force(TimeUs t_us, bool head_on_face) 
   return BoxParamsStatus::Unmeasured;
 }
 
-BoxParamsStatus BoxParamsEstimator::integrate(TimeUs t1, TimeUs t2, double& ix,
+BoxParamsStatus BoxParamsEstimator::integrate(TimeUs t1, TimeUs h1, TimeUs t2, TimeUs h2, double& ix,
                                               double& iy) const {
   ix = iy = 0.0;
-  if (count_ < 2 || tick(0).t_us < t2) return BoxParamsStatus::NoForceHistory;
+  // The weight's corners: 0 at a, 1 from b to c, 0 at d (a = b, c = d without averaging).
+  const TimeUs a = t1 - h1 / 2, b = a + h1, d = t2 + h2 / 2, c = d - h2;
+  if (count_ < 2 || tick(0).t_us < d) return BoxParamsStatus::NoForceHistory;
   const double max_gap_us = params_.max_force_gap_s * 1e6;
+  auto weight = [&](double t) {
+    if (t < static_cast<double>(b)) return (t - static_cast<double>(a)) / static_cast<double>(h1);
+    if (t > static_cast<double>(c)) return (static_cast<double>(d) - t) / static_cast<double>(h2);
+    return 1.0;
+  };
   for (int k = 0; k + 1 < count_; ++k) {  // newest segment first
     const Tick& hi = tick(k);
     const Tick& lo = tick(k + 1);
-    if (lo.t_us >= t2) continue;  // after the window
+    if (lo.t_us >= d) continue;  // after the window
     if (!lo.valid || !hi.valid || static_cast<double>(hi.t_us - lo.t_us) > max_gap_us) {
       return BoxParamsStatus::NoForceHistory;
     }
     if (!lo.contact || !hi.contact) return BoxParamsStatus::NoContact;
-    const TimeUs s = std::max(lo.t_us, t1);
-    const TimeUs e = std::min(hi.t_us, t2);
-    ix += segment_integral(lo.fx, hi.fx, lo.t_us, hi.t_us, s, e);
-    iy += segment_integral(lo.fy, hi.fy, lo.t_us, hi.t_us, s, e);
-    if (lo.t_us <= t1) return BoxParamsStatus::Updated;  // the window is covered
+    const TimeUs s = std::max(lo.t_us, a);
+    const TimeUs e = std::min(hi.t_us, d);
+    if (s >= b && e <= c) {  // weight 1: the force's own mean
+      ix += segment_integral(lo.fx, hi.fx, lo.t_us, hi.t_us, s, e);
+      iy += segment_integral(lo.fy, hi.fy, lo.t_us, hi.t_us, s, e);
+    } else {
+      // The force and the weight are linear between the corners: Simpson's rule is exact on
+      // each piece. (A piece of the ramps: this segment crosses b or c at most once each.)
+      const TimeUs cut[4] = {s, std::min(std::max(b, s), e), std::min(std::max(c, s), e), e};
+      const double span = static_cast<double>(hi.t_us - lo.t_us);
+      for (int q = 0; q < 3; ++q) {
+        if (cut[q + 1] <= cut[q]) continue;
+        const double t0 = static_cast<double>(cut[q]), t2q = static_cast<double>(cut[q + 1]);
+        const double tm = 0.5 * (t0 + t2q);
+        const double w0 = weight(t0), wm = weight(tm), w2 = weight(t2q);
+        const double u0 = (t0 - static_cast<double>(lo.t_us)) / span;
+        const double um = (tm - static_cast<double>(lo.t_us)) / span;
+        const double u2 = (t2q - static_cast<double>(lo.t_us)) / span;
+        const double len = (t2q - t0) * kUsToS / 6.0;
+        ix += len * (w0 * (lo.fx + (hi.fx - lo.fx) * u0) + 4.0 * wm * (lo.fx + (hi.fx - lo.fx) * um) +
+                     w2 * (lo.fx + (hi.fx - lo.fx) * u2));
+        iy += len * (w0 * (lo.fy + (hi.fy - lo.fy) * u0) + 4.0 * wm * (lo.fy + (hi.fy - lo.fy) * um) +
+                     w2 * (lo.fy + (hi.fy - lo.fy) * u2));
+      }
+    }
+    if (lo.t_us <= a) return BoxParamsStatus::Updated;  // the window is covered
   }
-  return BoxParamsStatus::NoForceHistory;  // the ring does not reach back to t1
+  return BoxParamsStatus::NoForceHistory;  // the ring does not reach back to a
 }
 
 BoxParamsStatus BoxParamsEstimator::on_box_motion(TimeUs t_sample_us, double vx_mps,
-                                                  double vy_mps, bool box_jumped) {
+                                                  double vy_mps, bool box_jumped, TimeUs span_us) {
   const BoxParamsEstimatorParams& p = params_;
   if (box_jumped) {  // whatever the sample holds, no window may reach across it
     ++counters_.box_jumps;
@@ -204,7 +232,9 @@ BoxParamsStatus BoxParamsEstimator::on_box_motion(TimeUs t_sample_us, double vx_
     return BoxParamsStatus::NotSliding;
   }
   chain_newest_ = (chain_newest_ + 1) % kBoxVelocityHistory;
-  chain_[chain_newest_] = Sample{t_sample_us, vx_mps, vy_mps};
+  // A span outside [0, window_s / 2] is not an averaging the windows can match: taken as 0.
+  const bool span_ok = span_us > 0 && static_cast<double>(span_us) * kUsToS <= 0.5 * p.window_s;
+  chain_[chain_newest_] = Sample{t_sample_us, vx_mps, vy_mps, span_ok ? span_us : 0};
   chain_count_ = std::min(chain_count_ + 1, kBoxVelocityHistory);
   for (int age = 1; age < chain_count_; ++age) {  // the newest sample window_s older
     if (static_cast<double>(t_sample_us - sample(age).t_us) * kUsToS >= p.window_s) {
@@ -232,7 +262,7 @@ BoxParamsStatus BoxParamsEstimator::close_window(int age) {
   const double norm = std::hypot(mx, my);
   const double ux = mx / norm, uy = my / norm;
   double ix = 0.0, iy = 0.0;
-  const BoxParamsStatus covered = integrate(s1.t_us, s2.t_us, ix, iy);
+  const BoxParamsStatus covered = integrate(s1.t_us, s1.span_us, s2.t_us, s2.span_us, ix, iy);
   if (covered == BoxParamsStatus::NoContact) {
     ++counters_.skipped_no_contact;
     return covered;
@@ -375,6 +405,7 @@ bool BoxVelocityDifference::on_position(TimeUs t_sample_us, double x_m, double y
   const P& b = ring_[newest_];
   const double dt = static_cast<double>(b.t_us - a.t_us) * 1e-6;
   t_us = a.t_us + (b.t_us - a.t_us) / 2;
+  span_us_ = b.t_us - a.t_us;
   vx = (b.x - a.x) / dt;
   vy = (b.y - a.y) / dt;
   restarted = restarted_;

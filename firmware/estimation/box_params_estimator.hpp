@@ -160,7 +160,11 @@ class BoxParamsEstimator {
   /// hole in the ring, so no window reaches across it. Not an input error: counted apart.
   BoxParamsStatus on_no_force(TimeUs t_us, bool head_on_face);
   /// Every accepted box mocap sample: the box velocity [m/s, world] at the sample's own time.
-  BoxParamsStatus on_box_motion(TimeUs t_sample_us, double vx_mps, double vy_mps, bool box_jumped);
+  /// `span_us` > 0: the velocity is the mean over [t - span/2, t + span/2] (a difference of
+  /// positions, BoxVelocityDifference), and a window's impulse is taken with the same
+  /// averaging at its two ends; 0: an instantaneous velocity.
+  BoxParamsStatus on_box_motion(TimeUs t_sample_us, double vx_mps, double vy_mps, bool box_jumped,
+                                TimeUs span_us = 0);
 
   BoxParamsEstimate estimate() const;
   const BoxParamsCounters& counters() const { return counters_; }
@@ -176,12 +180,16 @@ class BoxParamsEstimator {
   struct Sample {
     TimeUs t_us = 0;
     double vx = 0.0, vy = 0.0;
+    TimeUs span_us = 0;  ///< the velocity averages [t - span/2, t + span/2]
   };
   const Tick& tick(int age) const;      ///< age 0 = newest
   const Sample& sample(int age) const;  ///< age 0 = newest
   void store(TimeUs t_us, double fx, double fy, bool valid, bool contact);
-  /// integral(F dt) over [t1, t2]; Updated, NoContact or NoForceHistory.
-  BoxParamsStatus integrate(TimeUs t1, TimeUs t2, double& ix, double& iy) const;
+  /// integral(F w dt) from t1 - h1/2 to t2 + h2/2, w the trapezoid that ramps from 0 to 1
+  /// over [t1 - h1/2, t1 + h1/2] and back to 0 over [t2 - h2/2, t2 + h2/2] (the weight with
+  /// which F enters the difference of two velocities averaged over h1 and h2; h = 0: plain
+  /// integral(F dt) over [t1, t2]); Updated, NoContact or NoForceHistory.
+  BoxParamsStatus integrate(TimeUs t1, TimeUs h1, TimeUs t2, TimeUs h2, double& ix, double& iy) const;
   BoxParamsStatus check_force_stamp(TimeUs t_us);
   /// The window from sample(age) to sample(0).
   BoxParamsStatus close_window(int age);
@@ -225,6 +233,8 @@ class BoxVelocityDifference {
   /// velocity after a restart (the estimator must not join it to what came before).
   bool on_position(TimeUs t_sample_us, double x_m, double y_m, bool jumped, TimeUs& t_us, double& vx,
                    double& vy, bool& restarted);
+  /// The span of the last velocity returned (its oldest to its newest position) [us].
+  TimeUs span_us() const { return span_us_; }
 
  private:
   struct P {
@@ -236,6 +246,7 @@ class BoxVelocityDifference {
   int newest_ = 0;  ///< index of the newest
   bool restarted_ = true;
   TimeUs max_gap_us_;
+  TimeUs span_us_ = 0;
 };
 
 }  // namespace locopush::estimation

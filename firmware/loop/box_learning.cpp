@@ -48,7 +48,7 @@ void BoxLearning::on_box_sample(const hal::MocapPose& pose, bool jumped) {
   double vx = 0.0, vy = 0.0;
   bool restarted = false;
   if (velocity_.on_position(pose.sample_time_us, pose.position[0], pose.position[1], jumped, t, vx, vy, restarted)) {
-    estimator_.on_box_motion(t, vx, vy, restarted);
+    estimator_.on_box_motion(t, vx, vy, restarted, velocity_.span_us());
   }
 }
 

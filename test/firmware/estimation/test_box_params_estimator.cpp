@@ -201,6 +201,50 @@ TEST(BoxParamsEstimator, NothingUpdatesWhileTheBoxSticks) {
 // (the pushes differ by force noise only). The friction force is learnt; the mass and its
 // sigma stay at the prior although the truth is 8 kg, and mu = F_f / (m0 g) is as uncertain
 // as the mass.
+// The firmware's box velocity is a difference of mocap positions 40 ms apart: the mean
+// velocity over that span. Two such velocities differ by the push integrated with a ramp of
+// that width at each end, not over the bare interval between their stamps; with a push that
+// swings at the trot's 3.3 Hz, the bare interval reads the mass high. Exact positions of a
+// box on a straight line (no noise), 100 Hz, 10 ms late, the difference as BoxLearning makes
+// it: told the span, the estimate is the truth; told 0 (an instantaneous velocity), not.
+TEST(BoxParamsEstimator, AVelocityFromPositionsIsMatchedByTheImpulsesAveraging) {
+  const double m = 8.0, mu = 0.3, v0 = 0.25, amp = 0.06, f = 1.0 / 0.3;
+  const double w = 2 * M_PI * f;
+  auto pos = [&](double t) { return v0 * t - amp / w * std::cos(w * t); };
+  double err[2];
+  for (int told_span = 0; told_span < 2; ++told_span) {
+    BoxParamsEstimator e;
+    BoxParamsEstimatorParams p;
+    p.prior_mass_kg = m;  // from the truth: only a bias can move it
+    p.prior_mu = mu;
+    CHECK_TRUE(e.configure(p));
+    BoxVelocityDifference diff;
+    for (int k = 0; k <= 20000; ++k) {
+      const double t = k * 1e-3;
+      const double speed_rate = amp * w * std::cos(w * t);  // of v = v0 + amp sin(w t)
+      e.on_force(TimeUs{k} * 1000, m * speed_rate + mu * m * kG, 0.0, true);
+      const TimeUs ts = TimeUs{k} * 1000 - 10000;
+      if (ts >= 0 && ts % 10000 == 0) {
+        TimeUs tv = 0;
+        double vx = 0.0, vy = 0.0;
+        bool restarted = false;
+        if (diff.on_position(ts, pos(ts * 1e-6), 0.0, false, tv, vx, vy, restarted)) {
+          LONGS_EQUAL(40000, diff.span_us());
+          e.on_box_motion(tv, vx, vy, restarted, told_span ? diff.span_us() : 0);
+        }
+      }
+    }
+    const BoxParamsEstimate r = e.estimate();
+    CHECK_TRUE(r.updates > 1000);
+    err[told_span] = r.mass_kg / m - 1.0;
+    std::printf("\n  velocity from positions, 40 ms span %s: mass %.3f kg, mu %.4f", told_span ? "told" : "not told",
+                r.mass_kg, r.mu);
+    if (told_span) DOUBLES_EQUAL(mu, r.mu, 0.003 * mu);
+  }
+  CHECK_TRUE(std::fabs(err[1]) < 0.005);  // told: within half a percent
+  CHECK_TRUE(err[0] > 0.02);              // not told: at least 2 % heavy
+}
+
 TEST(BoxParamsEstimator, ConstantPushLearnsTheFrictionForceButNotTheMass) {
   const BoxParamsEstimate prior = est.estimate();
   Box box;

@@ -299,8 +299,10 @@ TEST(MujocoClosedLoop, OnLegsWithMassTheBoxEstimateHelpsThePushItWasToldWrong) {
   CHECK_TRUE(learned.metrics.success);
   CHECK_TRUE(told.metrics.success);
   CHECK_TRUE(learned.metrics.rms_pos_err_m <= 1.1 * told.metrics.rms_pos_err_m);
-  // The 15 %, on the medians: 8.68 kg and 0.299 at 10 ms before the restart rule
-  // looked halfway (docs/solver.md); 8.82 kg and 0.294 since the box tips about its edges
+  // The 15 %, on the medians: 8.01 kg and 0.324 (7.96-8.02 kg over the three delays)
+  // since a window's impulse is averaged as its velocities are; 9.24 kg and 0.281 (8.36-9.24
+  // kg) before that, and 8.68 kg and 0.299 at 10 ms before the restart rule looked halfway
+  // (docs/solver.md); 8.82 kg and 0.294 since the box tips about its edges
   // (8.27 kg and 0.314 on its pads alone; 10.01 kg with massless legs, 9.40 kg with the legs'
   // statics).
   CHECK_TRUE(std::fabs(mass[1] - 8.0) <= 0.15 * 8.0);
