@@ -205,7 +205,7 @@ void LocoMpc<Qp>::build(const Input& in, Output& out) {
     // rows 6..11, which Ac maps to rows 0..5, so
     //   B = Gamma Bc: rows 0..2 = dt^2/2 Rz^T Bc(6..8), rows 3..5 = dt^2/2 Bc(9..11),
     //                 rows 6..11 = dt Bc(6..11); and the same for c.
-    // (General 12x12 products here cost a sixth of stage 2's time.)
+    // (General products of the full matrices here cost a sixth of stage 2's time, with 13 states.)
     const double h2 = 0.5 * dt * dt;
     MatXX& A = p.A[k];
     A.setIdentity();

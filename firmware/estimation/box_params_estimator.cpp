@@ -181,19 +181,23 @@ BoxParamsStatus BoxParamsEstimator::integrate(TimeUs t1, TimeUs h1, TimeUs t2, T
       // each piece. (A piece of the ramps: this segment crosses b or c at most once each.)
       const TimeUs cut[4] = {s, std::min(std::max(b, s), e), std::min(std::max(c, s), e), e};
       const double span = static_cast<double>(hi.t_us - lo.t_us);
+      // Simpson's sum w0 f0 + 4 wm fm + w2 f2 of one force component at the piece's ends and middle.
+      auto simpson = [&](double f_lo, double f_hi, const double (&t)[3], const double (&w)[3]) {
+        double sum = 0.0;
+        for (int i = 0; i < 3; ++i) {
+          const double f = f_lo + (f_hi - f_lo) * ((t[i] - static_cast<double>(lo.t_us)) / span);
+          sum += (i == 1 ? 4.0 : 1.0) * w[i] * f;
+        }
+        return sum;
+      };
       for (int q = 0; q < 3; ++q) {
         if (cut[q + 1] <= cut[q]) continue;
-        const double t0 = static_cast<double>(cut[q]), t2q = static_cast<double>(cut[q + 1]);
-        const double tm = 0.5 * (t0 + t2q);
-        const double w0 = weight(t0), wm = weight(tm), w2 = weight(t2q);
-        const double u0 = (t0 - static_cast<double>(lo.t_us)) / span;
-        const double um = (tm - static_cast<double>(lo.t_us)) / span;
-        const double u2 = (t2q - static_cast<double>(lo.t_us)) / span;
-        const double len = (t2q - t0) * kUsToS / 6.0;
-        ix += len * (w0 * (lo.fx + (hi.fx - lo.fx) * u0) + 4.0 * wm * (lo.fx + (hi.fx - lo.fx) * um) +
-                     w2 * (lo.fx + (hi.fx - lo.fx) * u2));
-        iy += len * (w0 * (lo.fy + (hi.fy - lo.fy) * u0) + 4.0 * wm * (lo.fy + (hi.fy - lo.fy) * um) +
-                     w2 * (lo.fy + (hi.fy - lo.fy) * u2));
+        const double t0 = static_cast<double>(cut[q]), t3 = static_cast<double>(cut[q + 1]);
+        const double t[3] = {t0, 0.5 * (t0 + t3), t3};
+        const double w[3] = {weight(t[0]), weight(t[1]), weight(t[2])};
+        const double len = (t3 - t0) * kUsToS / 6.0;
+        ix += len * simpson(lo.fx, hi.fx, t, w);
+        iy += len * simpson(lo.fy, hi.fy, t, w);
       }
     }
     if (lo.t_us <= a) return BoxParamsStatus::Updated;  // the window is covered
