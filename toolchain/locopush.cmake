@@ -27,6 +27,18 @@ function(locopush_embedded_target target)
   target_compile_definitions(${target} PRIVATE EIGEN_NO_MALLOC)
 endfunction()
 
+# locopush_host_tool(<targets...>)
+# Host programs and test-only libraries whose own code is not what anything measures (report
+# writers, sweeps, scanners, the test-only dense solver structure): -O1 in Release builds, as
+# the tests' own sources are. Not for anything that times code or runs the simulation's tick
+# loop: the firmware, solvers, plant and closed loop stay at the preset's level, and so do
+# wcet_report, mpc_bench and loop_bench, whose inline copies the linker may pick.
+function(locopush_host_tool)
+  foreach(target ${ARGN})
+    target_compile_options(${target} PRIVATE $<$<CONFIG:Release>:-O1>)
+  endforeach()
+endfunction()
+
 # CppUTest comes through pkg-config: Debian's CMake package config for it is broken.
 find_package(PkgConfig REQUIRED)
 if(LOCOPUSH_BUILD_TESTS)
@@ -42,22 +54,32 @@ function(locopush_unit_test_needs)
   set_property(GLOBAL APPEND PROPERTY LOCOPUSH_UNIT_TEST_TARGETS ${ARGN})
 endfunction()
 
+# locopush_test_flags(<target>)
+# A CppUTest executable's own compile options. A test's own sources are not its hot path (the
+# code under test is in the libraries, built at the preset's level): at -O1 in Release builds a
+# clean host workflow took 209 s instead of 223 s, and no test of the host suite got slower (22
+# December, the idle 2-core VM). The tests' precompiled header is built with these too.
+function(locopush_test_flags target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra $<$<CONFIG:Release>:-O1>)
+endfunction()
+
 # locopush_add_test(NAME <name> SOURCES <files...> [LIBS <targets...>] [LABELS <labels...>]
 #                   [ARGS <args...>])
 # One CppUTest executable, registered with CTest. Under a cross build, CTest runs it through
 # CMAKE_CROSSCOMPILING_EMULATOR (qemu-aarch64). Every test links the allocation counter and
-# the shared test main. Label "unit" by default.
+# the shared test main, and reuses the tests' precompiled header (test/support/test_pch.hpp).
+# Label "unit" by default.
 function(locopush_add_test)
   cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;LABELS;ARGS" ${ARGN})
   if(NOT T_LABELS)
     set(T_LABELS unit)
   endif()
   add_executable(${T_NAME} ${T_SOURCES})
-  target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} locopush_test_main)
-  # A test's own sources are not its hot path (the code under test is in the libraries, built
-  # at the preset's level): at -O1 in Release builds a clean host workflow took 209 s instead
-  # of 223 s, and no test of the host suite got slower (22 December, the idle 2-core VM).
-  target_compile_options(${T_NAME} PRIVATE -Wall -Wextra $<$<CONFIG:Release>:-O1>)
+  target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} locopush_test_main Eigen3::Eigen)
+  locopush_test_flags(${T_NAME})
+  if(TARGET locopush_test_pch)
+    target_precompile_headers(${T_NAME} REUSE_FROM locopush_test_pch)
+  endif()
   add_test(NAME ${T_NAME} COMMAND ${T_NAME} ${T_ARGS})
   set_tests_properties(${T_NAME} PROPERTIES LABELS "${T_LABELS}")
   if("unit" IN_LIST T_LABELS)

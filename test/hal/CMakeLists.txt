@@ -9,6 +9,7 @@ add_library(locopush_can_emulator STATIC can_emulator.cpp)
 target_include_directories(locopush_can_emulator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(locopush_can_emulator PUBLIC locopush_hal)
 target_compile_options(locopush_can_emulator PRIVATE -Wall -Wextra -Werror)
+locopush_host_tool(locopush_can_emulator)
 
 locopush_add_test(NAME test_hal_can_codecs
   SOURCES test_motor_codec.cpp test_imu_codec.cpp test_can_errors.cpp test_can_log.cpp

@@ -8,12 +8,15 @@ target_link_libraries(can_integration_test PRIVATE locopush_hal)
 foreach(t uml_insmod can_motor_emulator can_integration_test)
   target_compile_options(${t} PRIVATE -Wall -Wextra -Werror)
 endforeach()
+locopush_host_tool(uml_insmod can_motor_emulator can_integration_test)
 
 # The guest runs host binaries: only a native build can do that.
 if(NOT CMAKE_CROSSCOMPILING)
   add_test(NAME uml_socketcan
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_uml_can.sh ${CMAKE_CURRENT_BINARY_DIR}
             $<TARGET_FILE:can_replay>)
+  # COST: the longest tests start first on a clean build, which has no CTest timing data yet
+  # (20 s here, most of it waiting for the guest).
   set_tests_properties(uml_socketcan PROPERTIES LABELS integration TIMEOUT 240
-    SKIP_RETURN_CODE 77)
+    SKIP_RETURN_CODE 77 COST 20)
 endif()

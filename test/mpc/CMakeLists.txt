@@ -9,6 +9,8 @@ locopush_generate_qp(general_sources SPEC ${CMAKE_CURRENT_SOURCE_DIR}/specs/gene
 add_library(locopush_qp_general STATIC ${general_sources})
 target_link_libraries(locopush_qp_general PUBLIC locopush_mpc)
 locopush_embedded_target(locopush_qp_general)
+# Test-only: its tests check its answers, nothing times it.
+locopush_host_tool(locopush_qp_general)
 
 # Random problems compared with the reference per structure: at least 1000 natively; the
 # emulated (qemu) and sanitizer runs use fewer, as the dense reference dominates their time.
@@ -28,6 +30,7 @@ if(TARGET locopush_qp_reference)
                                                LOCOPUSH_QP_SEQUENCE_LENGTH=${qp_sequence_length}
                                                LOCOPUSH_QP_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
   endforeach()
+  set_tests_properties(test_stage2_qp PROPERTIES COST 8)  # seconds natively: start it early
 endif()
 
 # The generator is deterministic and the build uses exactly what it writes.

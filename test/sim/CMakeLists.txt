@@ -19,6 +19,7 @@ target_link_libraries(locopush_closed_loop PUBLIC locopush_plant locopush_firmwa
 
 add_executable(sim_probe sim_probe.cpp)
 target_link_libraries(sim_probe PRIVATE locopush_closed_loop)
+locopush_host_tool(sim_probe)
 
 locopush_add_test(NAME test_closed_loop SOURCES test_closed_loop.cpp LIBS locopush_closed_loop
   LABELS "closed_loop;unit")

@@ -5,6 +5,7 @@ add_library(locopush_heap_scan STATIC heap_scan.cpp)
 target_include_directories(locopush_heap_scan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_executable(heap_scan heap_scan_main.cpp)
 target_link_libraries(heap_scan PRIVATE locopush_heap_scan)
+locopush_host_tool(locopush_heap_scan heap_scan)
 
 locopush_add_test(NAME test_heap_scan SOURCES test_heap_scan.cpp LIBS locopush_heap_scan)
 
@@ -25,6 +26,7 @@ set_tests_properties(heap_scan_catches_planted_offender PROPERTIES
 add_executable(a1_stand a1_stand.cpp)
 target_link_libraries(a1_stand PRIVATE locopush_model)
 target_compile_options(a1_stand PRIVATE -Wall -Wextra -Werror)
+locopush_host_tool(a1_stand)
 add_test(NAME a1_stand COMMAND a1_stand)
 set_tests_properties(a1_stand PROPERTIES LABELS tool)
 add_subdirectory(hal)

@@ -46,7 +46,7 @@ if(NOT CMAKE_CROSSCOMPILING)
   add_test(NAME wcet_report_consistency
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_wcet_report.py --ftz-compare
             $<TARGET_FILE:wcet_report> ${CMAKE_CURRENT_BINARY_DIR}/consistency)
-  set_tests_properties(wcet_report_consistency PROPERTIES LABELS tool TIMEOUT 300)
+  set_tests_properties(wcet_report_consistency PROPERTIES LABELS tool TIMEOUT 300 COST 8)
 endif()
 # In the cross build the same check runs the aarch64 tool under qemu (a shorter run: emulated,
 # the timings are only labelled, not meaningful; the structure and sums must still hold). The

@@ -67,5 +67,6 @@ if(NOT CMAKE_CROSSCOMPILING)  # the guest runs host binaries (test/integration b
   add_test(NAME uml_robot
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/uml/run_uml_robot.sh $<TARGET_FILE:locopush_robot>
             $<TARGET_FILE:can_motor_emulator> $<TARGET_FILE:uml_insmod> ${data}/straight.csv)
-  set_tests_properties(uml_robot PROPERTIES LABELS integration TIMEOUT 240 SKIP_RETURN_CODE 77)
+  set_tests_properties(uml_robot PROPERTIES LABELS integration TIMEOUT 240 SKIP_RETURN_CODE 77
+    COST 8)
 endif()

@@ -25,6 +25,8 @@ foreach(prog locopush_sim locopush_compare locopush_sweep)
   set_target_properties(${prog} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 endforeach()
 target_link_libraries(locopush_sweep PRIVATE locopush_sweep_core)
+# The sweep's planning and the process pool are not a hot path; its runs are locopush_sim's.
+locopush_host_tool(locopush_sweep_core locopush_sweep)
 foreach(script plot_run.py plot_compare.py animate_run.py plot_sweep.py)
   configure_file(${script} ${CMAKE_BINARY_DIR}/bin/${script} COPYONLY)
 endforeach()
@@ -61,6 +63,7 @@ endif()
 # qemu suites, which run the shorter closed-loop tests of test/sim).
 locopush_add_test(NAME test_scenarios SOURCES test_scenarios.cpp LIBS locopush_scenarios
   LABELS closed_loop)
+set_tests_properties(test_scenarios PROPERTIES COST 7)  # seconds natively: start it early
 # The cross build runs a subset of the outcomes under the emulator (about 20 s each there; all
 # of them take 3 minutes): S1 and S2 with the hierarchical MPC, S2 being the one that once
 # did not settle on aarch64 (docs/robot.md, "The robot's build and the host's").

@@ -8,6 +8,7 @@ locopush_add_test(NAME test_closed_loop_faults SOURCES test_closed_loop_faults.c
 add_executable(fault_table fault_table.cpp)
 target_link_libraries(fault_table PRIVATE locopush_closed_loop)
 target_compile_options(fault_table PRIVATE -Wall -Wextra)
+locopush_host_tool(fault_table)
 # The binary runs through the cross build's emulator (qemu-aarch64) when there is one.
 add_test(NAME fault_table
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_fault_table.sh ${CMAKE_CROSSCOMPILING_EMULATOR}

@@ -28,14 +28,22 @@ target_compile_definitions(locopush_mujoco_plant PRIVATE
 # two plants differ). A tool, not a test.
 add_executable(mujoco_diag mujoco_diag.cpp $<TARGET_OBJECTS:locopush_alloc_counter_new>)
 target_link_libraries(mujoco_diag PRIVATE locopush_scenarios)
+locopush_host_tool(mujoco_diag)
 
 # The plant's own tests and the two plants against each other (label closed_loop: host only).
 locopush_add_test(NAME test_mujoco_plant SOURCES test_mujoco_plant.cpp
   LIBS locopush_mujoco_plant mujoco::mujoco LABELS closed_loop)
 
 # The unchanged firmware on the MuJoCo plant (stand-up, a sensor fault, S1).
+# The box-estimate test (three S3 runs, about half the executable's 16 s) is its own CTest
+# entry, so that the two halves run in parallel; COST starts both early on a clean build.
 locopush_add_test(NAME test_mujoco_closed_loop SOURCES test_mujoco_closed_loop.cpp
-  LIBS locopush_scenarios LABELS closed_loop)
+  LIBS locopush_scenarios LABELS closed_loop
+  ARGS -xn OnLegsWithMassTheBoxEstimateHelpsThePushItWasToldWrong)
+add_test(NAME test_mujoco_box_estimate COMMAND test_mujoco_closed_loop
+         -sn OnLegsWithMassTheBoxEstimateHelpsThePushItWasToldWrong)
+set_tests_properties(test_mujoco_box_estimate PROPERTIES LABELS closed_loop COST 8)
+set_tests_properties(test_mujoco_closed_loop PROPERTIES COST 9)
 
 # No MuJoCo reachable from the firmware (sources, libraries, the robot program).
 add_test(NAME mujoco_not_in_firmware

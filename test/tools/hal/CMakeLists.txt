@@ -10,6 +10,7 @@ foreach(tool mocap_decode can_replay mocap_send)
   target_link_libraries(${tool} PRIVATE locopush_hal_tools)
   target_compile_options(${tool} PRIVATE -Wall -Wextra -Werror)
 endforeach()
+locopush_host_tool(locopush_hal_tools mocap_decode can_replay mocap_send)
 
 locopush_add_test(NAME test_hal_tool_parsers SOURCES test_hal_tool_parsers.cpp
   LIBS locopush_hal_tools)
