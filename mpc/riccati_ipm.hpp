@@ -143,6 +143,10 @@ class RiccatiIpm : public IpmDriver<RiccatiIpm<St>, St> {
   Side& side(int k, int i) { return k < N ? side_[k][i] : side_N_[i]; }
   const Side& side(int k, int i) const { return k < N ? side_[k][i] : side_N_[i]; }
   bool active(int k, int i) const { return k < N ? active_[k][i] : active_N_[i]; }
+  // The active sides of step k in ascending order (setup() lists them): the loops over the
+  // sides visit only these, in the order a loop over every side with a test would.
+  int active_count(int k) const { return k < N ? active_count_[k] : (NSN > 0 ? active_count_[N] : 0); }
+  int active_side(int k, int n) const { return active_list_[k][n]; }
   void barrier_weights(int k, double* w) const;
 
   // Column i of B_k on its declared rows (every row for a dense B).
@@ -163,6 +167,10 @@ class RiccatiIpm : public IpmDriver<RiccatiIpm<St>, St> {
   Side side_N_[kSideStoreN];
   bool active_[N][kSideStore];
   bool active_N_[kSideStoreN];
+  static constexpr int kListStore = kSideStore > kSideStoreN ? kSideStore : kSideStoreN;
+  static_assert(kListStore <= 127, "side indices are stored as int8");
+  std::int8_t active_list_[N + 1][kListStore];
+  std::int8_t active_count_[N + 1];
 
   // ---- Newton step ----
   VecX dx_[N + 1];
@@ -263,14 +271,17 @@ QpStatus RiccatiIpm<St>::setup(const Problem& p) {
     bool declared_hi[kExtStore];
     for (int j = 0; j < rows; ++j) declared_lo[j] = declared_hi[j] = false;
     bool* act = k < N ? active_[k] : active_N_;
+    int listed = 0;
     for (int i = 0; i < side_count(k); ++i) {
       const int j = side_row(k, i);
       const bool upper = side_upper(k, i);
       (upper ? declared_hi : declared_lo)[j] = true;
       const double b = upper ? row_upper(p, k, j) : row_lower(p, k, j);
       act[i] = kept[j] && is_bound(b);
-      if (act[i]) ++n_active_;
+      if (act[i]) active_list_[k][listed++] = static_cast<std::int8_t>(i);
     }
+    active_count_[k] = static_cast<std::int8_t>(listed);
+    n_active_ += listed;
     for (int j = 0; j < rows; ++j) {
       if (!kept[j]) continue;
       if ((!declared_lo[j] && is_bound(row_lower(p, k, j))) ||
@@ -425,12 +436,9 @@ typename RiccatiIpm<St>::Measures RiccatiIpm<St>::evaluate(const Problem& p) {
     double y[kExtStore];
     const int rows = k < N ? kExtRows : NCN;
     for (int j = 0; j < rows; ++j) y[j] = 0.0;
-    for (int i = 0; i < side_count(k); ++i) {
+    for (int n = 0; n < active_count(k); ++n) {
+      const int i = active_side(k, n);
       Side& sd = side(k, i);
-      if (!active(k, i)) {
-        sd.rs = 0.0;
-        continue;
-      }
       const int j = side_row(k, i);
       if (side_upper(k, i)) {
         sd.rs = row_upper(p, k, j) - v[j] - sd.s;
@@ -490,8 +498,9 @@ template <class St>
 void RiccatiIpm<St>::barrier_weights(int k, double* w) const {
   const int rows = k < N ? kExtRows : NCN;
   for (int j = 0; j < rows; ++j) w[j] = 0.0;
-  for (int i = 0; i < side_count(k); ++i) {
-    if (active(k, i)) w[side_row(k, i)] += side(k, i).z / side(k, i).s;
+  for (int n = 0; n < active_count(k); ++n) {
+    const int i = active_side(k, n);
+    w[side_row(k, i)] += side(k, i).z / side(k, i).s;
   }
 }
 
@@ -671,8 +680,8 @@ void RiccatiIpm<St>::build_rhs(const Problem& p, Rhs mode, double sigma_mu) {
     double rho[kExtStore];
     const int rows = k < N ? kExtRows : NCN;
     for (int j = 0; j < rows; ++j) rho[j] = 0.0;
-    for (int i = 0; i < side_count(k); ++i) {
-      if (!active(k, i)) continue;
+    for (int n = 0; n < active_count(k); ++n) {
+      const int i = active_side(k, n);
       Side& sd = side(k, i);
       double rc = -sd.s * sd.z;
       if (mode == Rhs::Corrector) rc += sigma_mu - sd.ds * sd.dz;
@@ -774,8 +783,8 @@ void RiccatiIpm<St>::side_directions(const Problem& p) {
     } else {
       St::rows_N(p, dx_[N], gd);
     }
-    for (int i = 0; i < side_count(k); ++i) {
-      if (!active(k, i)) continue;
+    for (int n = 0; n < active_count(k); ++n) {
+      const int i = active_side(k, n);
       Side& sd = side(k, i);
       const double g = gd[side_row(k, i)];
       sd.ds = sd.rs + (side_upper(k, i) ? -g : g);
@@ -789,9 +798,8 @@ template <class St>
 double RiccatiIpm<St>::max_step(double fraction) const {
   double alpha = 1.0;
   for (int k = 0; k <= N; ++k) {
-    for (int i = 0; i < side_count(k); ++i) {
-      if (!active(k, i)) continue;
-      const Side& sd = side(k, i);
+    for (int n = 0; n < active_count(k); ++n) {
+      const Side& sd = side(k, active_side(k, n));
       if (sd.ds < 0.0) alpha = min_of(alpha, -fraction * sd.s / sd.ds);
       if (sd.dz < 0.0) alpha = min_of(alpha, -fraction * sd.z / sd.dz);
     }
@@ -803,9 +811,8 @@ template <class St>
 double RiccatiIpm<St>::mu_after(double alpha) const {
   double sz = 0.0;
   for (int k = 0; k <= N; ++k) {
-    for (int i = 0; i < side_count(k); ++i) {
-      if (!active(k, i)) continue;
-      const Side& sd = side(k, i);
+    for (int n = 0; n < active_count(k); ++n) {
+      const Side& sd = side(k, active_side(k, n));
       sz += (sd.s + alpha * sd.ds) * (sd.z + alpha * sd.dz);
     }
   }
@@ -849,9 +856,8 @@ void RiccatiIpm<St>::take_step(const Problem& p, double alpha) {
     u_[k] += alpha * du_[k];
   }
   for (int k = 0; k <= N; ++k) {
-    for (int i = 0; i < side_count(k); ++i) {
-      if (!active(k, i)) continue;
-      Side& sd = side(k, i);
+    for (int n = 0; n < active_count(k); ++n) {
+      Side& sd = side(k, active_side(k, n));
       sd.s += alpha * sd.ds;
       sd.z += alpha * sd.dz;
     }
@@ -886,8 +892,8 @@ bool RiccatiIpm<St>::infeasibility_certificate(const Problem& p, const Measures&
     } else {
       St::rows_N(p, xbar, g0);
     }
-    for (int i = 0; i < side_count(k); ++i) {
-      if (!active(k, i)) continue;
+    for (int n = 0; n < active_count(k); ++n) {
+      const int i = active_side(k, n);
       const int j = side_row(k, i);
       const double z = side(k, i).z;
       if (side_upper(k, i)) {
