@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "firmware/model/a1_params.hpp"
 #include "firmware/model/angles.hpp"
@@ -62,6 +63,7 @@ PathStatus Path::set(const Waypoint* points, const double* segment_turn_rad, int
   }
   count_ = count;
   blend_m_ = corner_blend_m;
+  memo_valid_ = false;
   s_[0] = 0.0;
   for (int i = 0; i < count; ++i) {
     points_[i] = points[i];
@@ -164,6 +166,20 @@ PathPoint Path::at(double s_m) const {
 }
 
 double Path::project(double x_m, double y_m) const {
+  std::uint64_t x_bits;
+  std::uint64_t y_bits;
+  std::memcpy(&x_bits, &x_m, sizeof x_bits);
+  std::memcpy(&y_bits, &y_m, sizeof y_bits);
+  if (memo_valid_ && x_bits == memo_x_bits_ && y_bits == memo_y_bits_) return memo_s_m_;
+  const double s_m = nearest_s(x_m, y_m);
+  memo_x_bits_ = x_bits;
+  memo_y_bits_ = y_bits;
+  memo_s_m_ = s_m;
+  memo_valid_ = true;
+  return s_m;
+}
+
+double Path::nearest_s(double x_m, double y_m) const {
   if (count_ < 2 || !std::isfinite(x_m) || !std::isfinite(y_m)) return 0.0;
   double best_s = 0.0;
   double best_d2 = -1.0;

@@ -69,11 +69,15 @@ class Path {
 
   /// The point at arc length s (clamped to [0, length]).
   PathPoint at(double s_m) const;
-  /// Arc length of the point of the path nearest to (x, y).
+  /// Arc length of the point of the path nearest to (x, y). The last query's answer is kept:
+  /// a tick asks it for the same box position up to five times (the planner's end tests, its
+  /// heading, the stage-1 snapshot), and only the first one searches the segments. Not for
+  /// concurrent use (the path belongs to the executive's thread).
   double project(double x_m, double y_m) const;
 
  private:
   int segment_of(double s_m) const;
+  double nearest_s(double x_m, double y_m) const;  ///< project()'s search over every segment
   double chord_heading(int seg) const;
   /// Point of segment seg at distance u from its start, and the tangent heading there.
   void on_segment(int seg, double u_m, double& x_m, double& y_m, double& heading_rad) const;
@@ -90,6 +94,11 @@ class Path {
   double reach_[kMaxWaypoints]{};
   int count_ = 0;
   double blend_m_ = 0.1;
+  // project()'s last query and answer, compared by their bits (set() forgets them).
+  mutable std::uint64_t memo_x_bits_ = 0;
+  mutable std::uint64_t memo_y_bits_ = 0;
+  mutable double memo_s_m_ = 0.0;
+  mutable bool memo_valid_ = false;
 };
 
 /// Advances the reference's arc length along the path at the path's speed, but never more than

@@ -48,6 +48,29 @@ TEST(Path, ProjectsPointsOntoTheNearestSegment) {
   DOUBLES_EQUAL(3.0, path.project(2.0, 5.0), 1e-12);
 }
 
+// project() keeps its last answer: asked again for the same point it must still be the answer
+// of the path it now holds, after a new set() and after a refused one.
+TEST(Path, AProjectionAskedAgainIsThatOfThePathItNowHolds) {
+  CHECK(path.set(ell, 3) == PathStatus::Ok);
+  DOUBLES_EQUAL(1.2, path.project(1.2, -0.3), 1e-12);
+  DOUBLES_EQUAL(1.2, path.project(1.2, -0.3), 1e-12);
+  DOUBLES_EQUAL(2.6, path.project(2.4, 0.6), 1e-12);
+  // Along +y from the origin: the same point now projects to its y, which is 0 (clamped).
+  const Waypoint up[2] = {{0.0, 0.0, 0.5}, {0.0, 2.0, 0.0}};
+  CHECK(path.set(up, 2) == PathStatus::Ok);
+  DOUBLES_EQUAL(0.0, path.project(1.2, -0.3), 1e-12);
+  DOUBLES_EQUAL(0.6, path.project(2.4, 0.6), 1e-12);
+  // A refused set() keeps the path, and so the answer.
+  const Waypoint bad[2] = {{0.0, 0.0, 0.5}, {0.0, 0.0, 0.0}};
+  CHECK(path.set(bad, 2) == PathStatus::RepeatedPoint);
+  DOUBLES_EQUAL(0.6, path.project(2.4, 0.6), 1e-12);
+  // A copy answers for its own path once it is set anew.
+  Path copy = path;
+  CHECK(copy.set(ell, 3) == PathStatus::Ok);
+  DOUBLES_EQUAL(2.6, copy.project(2.4, 0.6), 1e-12);
+  DOUBLES_EQUAL(0.6, path.project(2.4, 0.6), 1e-12);
+}
+
 TEST(Path, ReferenceAdvancesAtThePathSpeedButWaitsForAStalledBox) {
   CHECK(path.set(ell, 3) == PathStatus::Ok);
   double s = 0.0;
