@@ -132,6 +132,7 @@ class RiccatiIpm : public IpmDriver<RiccatiIpm<St>, St> {
 
   // One inequality side: slack s >= 0 and multiplier z >= 0 of "value - lower - s = 0" or
   // "upper - value - s = 0", with the Newton direction and the residuals of the current solve.
+  // An inactive side holds s = 1, z = 0 (place_slacks); its other fields are never read.
   struct Side {
     double s;
     double z;

@@ -3,7 +3,6 @@
 add_executable(locopush_dryrun dryrun_main.cpp)
 target_link_libraries(locopush_dryrun PRIVATE locopush_closed_loop locopush_robot_runtime locopush_alloc_guard)
 target_compile_options(locopush_dryrun PRIVATE -Wall -Wextra -Werror)
-locopush_host_tool(locopush_dryrun)
 
 # A short dry run must end by itself in Damping (exit 0) with no heap call after start.
 add_test(NAME dryrun_short COMMAND locopush_dryrun --duration 0.5)
