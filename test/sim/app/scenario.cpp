@@ -7,9 +7,11 @@
 #endif
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 
 namespace locopush::app {
@@ -778,6 +780,51 @@ std::string solve_json(const SolveStats& s) {
 // A time that may be "never" (-1).
 std::string when(double t) { return t < 0.0 ? "null" : num(t); }
 
+// One row of log.csv, built in a buffer with std::to_chars and written at once. It gives the
+// text fprintf's "%.Ng" and "%.3f" give (the standard defines to_chars with a precision as
+// printf's conversion; NaN and infinities included), at a fraction of its cost: fprintf took
+// 1.88 G instructions for S3's 20,000 rows, more than the run itself (docs/loop.md).
+class CsvRow {
+ public:
+  /// v as "%.<digits>g", then a comma.
+  void general(double v, int digits) {
+    end_ = std::to_chars(end_, limit(), v, std::chars_format::general, digits).ptr;
+    comma();
+  }
+  /// v as "%.<digits>f", then a comma (for the time column: seconds, a few digits).
+  void fixed(double v, int digits) {
+    end_ = std::to_chars(end_, limit(), v, std::chars_format::fixed, digits).ptr;
+    comma();
+  }
+  void integer(long long v) {
+    end_ = std::to_chars(end_, limit(), v).ptr;
+    comma();
+  }
+  void text(const char* t) {
+    const std::size_t n = std::strlen(t);
+    if (n < static_cast<std::size_t>(limit() - end_)) {
+      std::memcpy(end_, t, n);
+      end_ += n;
+    }
+    comma();
+  }
+  /// Replaces the last comma with the line's end and writes the row.
+  bool write(std::FILE* f) {
+    if (end_ > buf_) end_[-1] = '\n';
+    const std::size_t n = static_cast<std::size_t>(end_ - buf_);
+    end_ = buf_;
+    return std::fwrite(buf_, 1, n, f) == n;
+  }
+
+ private:
+  char* limit() { return buf_ + sizeof(buf_) - 1; }
+  void comma() {
+    if (end_ < buf_ + sizeof(buf_)) *end_++ = ',';
+  }
+  char buf_[2048];
+  char* end_ = buf_;
+};
+
 }  // namespace
 
 bool write_log_csv(const std::string& file, const RunResult& r) {
@@ -797,37 +844,60 @@ bool write_log_csv(const std::string& file, const RunResult& r) {
                "true_box_x,true_box_y,true_box_yaw,true_box_vx,true_box_vy,"
                "true_trunk_x,true_trunk_y,true_trunk_z,true_trunk_yaw,true_tilt,"
                "head_active,head_face,head_d,head_force,collision,fell\n");
+  CsvRow row;
+  bool written = true;
   for (const TickSample& s : r.samples) {
     const loop::LogRow& w = s.row;
     const TruthSample& t = s.truth;
-    std::fprintf(f, "%.3f,%s,%s,%u,%u,", static_cast<double>(w.t_us) * 1e-6,
-                 loop::to_string(static_cast<loop::Mode>(w.mode)),
-                 w.has_fault ? loop::to_string(static_cast<loop::Fault>(w.fault)) : "", w.contacts, w.head_on_face);
-    std::fprintf(f, "%u,", w.face);
-    for (float v : w.robot_p) std::fprintf(f, "%.5g,", static_cast<double>(v));
-    for (float v : w.robot_rpy) std::fprintf(f, "%.5g,", static_cast<double>(v));
-    for (float v : w.robot_v) std::fprintf(f, "%.5g,", static_cast<double>(v));
-    for (float v : w.robot_ref_p) std::fprintf(f, "%.5g,", static_cast<double>(v));
+    row.fixed(static_cast<double>(w.t_us) * 1e-6, 3);
+    row.text(loop::to_string(static_cast<loop::Mode>(w.mode)));
+    row.text(w.has_fault ? loop::to_string(static_cast<loop::Fault>(w.fault)) : "");
+    row.integer(w.contacts);
+    row.integer(w.head_on_face);
+    row.integer(w.face);
+    for (float v : w.robot_p) row.general(v, 5);
+    for (float v : w.robot_rpy) row.general(v, 5);
+    for (float v : w.robot_v) row.general(v, 5);
+    for (float v : w.robot_ref_p) row.general(v, 5);
     const float box[6] = {w.box_x, w.box_y, w.box_yaw, w.box_vx, w.box_vy, w.box_yaw_rate};
-    for (float v : box) std::fprintf(f, "%.5g,", static_cast<double>(v));
+    for (float v : box) row.general(v, 5);
     const float ref[6] = {w.ref_x, w.ref_y, w.ref_yaw, w.ref_speed, w.f_c, w.d};
-    for (float v : ref) std::fprintf(f, "%.5g,", static_cast<double>(v));
-    for (float v : w.grf) std::fprintf(f, "%.4g,", static_cast<double>(v));
-    auto status = [](std::uint8_t st) -> std::string { return st == 255 ? "" : std::to_string(st); };
-    std::fprintf(f, "%s,%u,%.4g,%s,%u,%.4g,", status(w.stage1_status).c_str(), w.stage1_iterations,
-                 static_cast<double>(w.stage1_us), status(w.stage2_status).c_str(), w.stage2_iterations,
-                 static_cast<double>(w.stage2_us));
-    std::fprintf(f, "%.4g,", static_cast<double>(w.plan_age_ms));
-    std::fprintf(f, "%.4g,%.4g,%.3g,", static_cast<double>(w.est_box_mass), static_cast<double>(w.est_box_mu),
-                 static_cast<double>(w.est_box_confidence));
-    std::fprintf(f, "%.4g,%.4g,", static_cast<double>(w.push_force[0]), static_cast<double>(w.push_force[1]));
-    std::fprintf(f, "%.4g,", static_cast<double>(w.box_tilt));
-    std::fprintf(f, "%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.4g,%d,%u,%.5g,%.4g,%d,%d\n", t.box_x_m,
-                 t.box_y_m, t.box_yaw_rad, t.box_vx_mps, t.box_vy_mps, t.trunk_x_m, t.trunk_y_m, t.trunk_z_m,
-                 t.trunk_yaw_rad, t.trunk_tilt_rad, t.head_active ? 1 : 0, t.head_face, t.head_d_m, t.head_force_N,
-                 t.collision ? 1 : 0, t.fell ? 1 : 0);
+    for (float v : ref) row.general(v, 5);
+    for (float v : w.grf) row.general(v, 4);
+    auto status = [&row](std::uint8_t st) {
+      if (st == 255) {
+        row.text("");
+      } else {
+        row.integer(st);
+      }
+    };
+    status(w.stage1_status);
+    row.integer(w.stage1_iterations);
+    row.general(w.stage1_us, 4);
+    status(w.stage2_status);
+    row.integer(w.stage2_iterations);
+    row.general(w.stage2_us, 4);
+    row.general(w.plan_age_ms, 4);
+    row.general(w.est_box_mass, 4);
+    row.general(w.est_box_mu, 4);
+    row.general(w.est_box_confidence, 3);
+    row.general(w.push_force[0], 4);
+    row.general(w.push_force[1], 4);
+    row.general(w.box_tilt, 4);
+    for (double v : {t.box_x_m, t.box_y_m, t.box_yaw_rad, t.box_vx_mps, t.box_vy_mps, t.trunk_x_m, t.trunk_y_m,
+                     t.trunk_z_m, t.trunk_yaw_rad}) {
+      row.general(v, 5);
+    }
+    row.general(t.trunk_tilt_rad, 4);
+    row.integer(t.head_active ? 1 : 0);
+    row.integer(t.head_face);
+    row.general(t.head_d_m, 5);
+    row.general(t.head_force_N, 4);
+    row.integer(t.collision ? 1 : 0);
+    row.integer(t.fell ? 1 : 0);
+    written = row.write(f) && written;
   }
-  return std::fclose(f) == 0;
+  return std::fclose(f) == 0 && written;
 }
 
 bool write_metrics_json(const std::string& file, const RunSpec& spec, const RunResult& r) {
