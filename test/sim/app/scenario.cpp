@@ -783,7 +783,7 @@ std::string when(double t) { return t < 0.0 ? "null" : num(t); }
 // One row of log.csv, built in a buffer with std::to_chars and written at once. It gives the
 // text fprintf's "%.Ng" and "%.3f" give (the standard defines to_chars with a precision as
 // printf's conversion; NaN and infinities included), at a fraction of its cost: fprintf took
-// 1.88 G instructions for S3's 20,000 rows, more than the run itself (docs/loop.md).
+// 1.88 G instructions for S3's 20,000 rows, 44 % of what the run itself took (docs/loop.md).
 class CsvRow {
  public:
   /// v as "%.<digits>g", then a comma.
