@@ -28,6 +28,7 @@ SOLVER_CONTRACT = ["stage", "cap", "cap_path_iterations", "cap_path_instructions
 EXTERNAL_STACK_ALLOWANCE = 1024
 
 failures = []
+PASSES = 3  # the tool's default number of timed passes
 
 
 def check(cond, what):
@@ -126,6 +127,10 @@ def main():
         check(t["min_us"] >= 0.0, name + ": a negative run time")
         check(t["pwcet_us"] >= t["max_us"], name + ": pWCET below the measured maximum")
         c = t["clean"]
+        fl = t["repeat_floor"]
+        # The floor holds every run undisturbed in some pass, each at most its first-pass time.
+        check(c["samples"] <= fl["samples"] <= t["samples"] and fl["min_us"] <= c["min_us"] + 1e-9 and
+              fl["pwcet_us"] >= fl["max_us"], name + ": repeat floor inconsistent with the first pass")
         check(c["samples"] <= t["samples"] and c["max_us"] <= t["max_us"] + 1e-9 and c["pwcet_us"] >= c["max_us"],
               name + ": the undisturbed figures are not a subset of the run's")
         # Per frame: the task's runs split by frame, with the frame's budget.
@@ -232,11 +237,15 @@ def main():
             check(close(ft["max_us"], mine["max_us"]), "frame %d: %s max != its per-frame max" % (i, ft["name"]))
             check(close(ft["bound_us"], mine["bound_us"]), "frame %d: %s bound" % (i, ft["name"]))
             if t in fast:
-                check(close(ft["bound_us"], t["clean"]["pwcet_us"]), "frame %d: %s bound != its pWCET" % (i, t["name"]))
+                check(close(ft["bound_us"], t["repeat_floor"]["pwcet_us"]),
+                      "frame %d: %s bound != the pWCET of its repeat floor" % (i, t["name"]))
             if ft["name"] == "stage1_mpc":
                 check(close(ft["bound_us"], solvers[1]["bound_us"]), "frame %d: stage 1 bound != solver bound" % i)
         check(close(fr["sum_max_us"], sum(t["max_us"] for t in fr["tasks"])), "frame %d: sum of maxima" % i)
         check(close(fr["sum_bound_us"], sum(t["bound_us"] for t in fr["tasks"])), "frame %d: sum of bounds" % i)
+        one_pass = sum(tasks[t["name"]]["clean"]["pwcet_us"] if tasks[t["name"]] in fast else t["bound_us"]
+                       for t in fr["tasks"])
+        check(close(fr["sum_bound_one_pass_us"], one_pass), "frame %d: sum of bounds at the first pass's pWCETs" % i)
         check(close(fr["solver_bound_us"], sum(t["bound_us"] for t in fr["tasks"]
                                                if t["name"] in ("stage1_mpc", "stage2_mpc"))),
               "frame %d: the solver rows' bounds" % i)
@@ -264,6 +273,27 @@ def main():
     tg = r["targets"]
     check(close(tg["worst_frame_bound_us"], max(f["sum_bound_us"] for f in r["frames"])), "targets: worst bound")
     check(close(tg["max_tick_us"], max(f["max_tick_us"] for f in r["frames"])), "targets: largest tick")
+    check(close(tg["worst_frame_bound_one_pass_us"], max(f["sum_bound_one_pass_us"] for f in r["frames"])),
+          "targets: worst bound at the first pass's pWCETs")
+
+    # ---- the timed passes: the first is the run the figures are of ----
+    passes = r["passes"]
+    check(len(passes) == PASSES, "passes: %d, asked for %d" % (len(passes), PASSES))
+    check([p["pass"] for p in passes] == list(range(1, len(passes) + 1)), "passes out of order")
+    if passes:
+        check(close(passes[0]["max_tick_us"], tg["max_tick_us"]), "pass 1's largest tick is not the report's")
+        check(passes[0]["late_fast_tasks"] == r["late_fast_tasks"], "pass 1's late_fast_tasks is not the report's")
+        check(passes[0]["disturbed_ticks"] == r["disturbed_ticks"]["any"], "pass 1's disturbed ticks")
+        for p in passes:
+            check(p["max_tick_clean_us"] <= p["max_tick_us"] + 1e-9, "pass %d: undisturbed tick above the largest" % p["pass"])
+            check(len(p["max_tick_clean_in_other_passes_us"]) == len(passes) - 1,
+                  "pass %d: its largest tick in the other passes" % p["pass"])
+        # The ticks' floor: each of its ticks is one pass's undisturbed tick.
+        ft = r["repeat_floor_ticks"]
+        check(ft["ticks"] + ft["disturbed_in_every_pass"] == cycles, "floor ticks: count")
+        check(ft["max_tick_us"] <= max(p["max_tick_clean_us"] for p in passes) + 1e-9, "floor ticks: largest tick")
+        check(ft["late_by_solver_frames"] <= ft["late_frames"], "floor ticks: late frames by solver")
+        check(ft["late_fast_tasks"] == ft["late_by_solver_frames"] * len(fast), "floor ticks: late_fast_tasks")
     check(tg["worst_frame_bound_ok"] == (tg["worst_frame_bound_us"] <= tg["limit_us"]), "targets: bound verdict")
 
     # ---- instructions ----

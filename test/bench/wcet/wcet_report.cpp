@@ -55,6 +55,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <random>
@@ -229,6 +230,7 @@ struct Options {
   bool emulated = false;
   bool ftz_compare = false;   ///< a second pass without flush-to-zero
   bool no_ftz = false;        ///< the main pass without flush-to-zero
+  int passes = 3;             ///< timed passes of the same episodes (the first is the run; see repeat_floor)
   double robot_ipus = kDefaultRobotIpus;
   std::string robot_name = kDefaultRobotName;
   bool driver = false;        ///< internal: the short callgrind driver
@@ -239,7 +241,7 @@ struct Options {
 void usage() {
   std::fprintf(stderr,
                "usage: wcet_report [--cycles N] --out DIR [--quick] [--no-callgrind] [--emulated] [--qemu CMD]\n"
-               "                   [--ftz-compare] [--no-ftz] [--robot-ipus R] [--robot-name TEXT]\n");
+               "                   [--ftz-compare] [--no-ftz] [--passes N] [--robot-ipus R] [--robot-name TEXT]\n");
 }
 
 bool parse(int argc, char** argv, Options& o) {
@@ -260,6 +262,9 @@ bool parse(int argc, char** argv, Options& o) {
       o.ftz_compare = true;
     } else if (a == "--no-ftz") {
       o.no_ftz = true;
+    } else if (a == "--passes" && i + 1 < argc) {
+      o.passes = std::atoi(argv[++i]);
+      if (o.passes < 1 || o.passes > 9) return false;
     } else if (a == "--robot-ipus" && i + 1 < argc) {
       o.robot_ipus = std::atof(argv[++i]);
       if (!(o.robot_ipus > 0.0)) return false;
@@ -485,8 +490,11 @@ struct Stage1Burst {
 };
 
 struct RunRecord {
+  bool repeat = false;                 ///< a repeat pass: task and tick times only (no solver samples)
   TaskSamples task[kTaskCount];
   std::vector<double> tick_us;         ///< sum of the tasks of each tick
+  std::vector<double> tick_fast_us;    ///< of it, the 1 kHz rows
+  std::vector<char> tick_first;        ///< the first tick of an episode (a timeline starts)
   std::vector<std::uint8_t> tick_frame;
   std::vector<char> tick_switched;     ///< the tick was disturbed (getrusage: a context switch or a page fault)
   std::uint64_t switched_ticks = 0;    ///< disturbed: a context switch or a page fault
@@ -549,7 +557,7 @@ void run_episode(const Episode& e, long ticks, RunRecord& r, ProbeMode mode) {
   auto& fw = loop->firmware();
   WcetProbe probe(mode);
   fw.set_probe(&probe);
-  const bool main_pass = mode != ProbeMode::Instrumented;
+  const bool main_pass = mode != ProbeMode::Instrumented && !r.repeat;
   long damping_ticks = 0;
   long done = 0;
   double delay_all = 0.0, delay_fast = 0.0;  // how late this frame would start [us]
@@ -608,6 +616,8 @@ void run_episode(const Episode& e, long ticks, RunRecord& r, ProbeMode mode) {
       if (is_fast(t)) fast += us;
     }
     r.tick_us.push_back(total);
+    r.tick_fast_us.push_back(fast);
+    r.tick_first.push_back(done == 0 ? 1 : 0);
     r.tick_frame.push_back(static_cast<std::uint8_t>(frame));
     r.tick_switched.push_back(switched ? 1 : 0);
     if (switched) ++r.switched_ticks;
@@ -960,6 +970,45 @@ TaskSamples clean_of(const TaskSamples& s) {
     c.switched.push_back(0);
   }
   return c;
+}
+
+/// Whether a repeat pass ran what the first pass ran: the same runs of every task in the same
+/// frames and bursts, the same ticks in every mode, the same stance patterns. Empty if so.
+std::string passes_differ(const RunRecord& first, const RunRecord& again) {
+  if (first.tick_us.size() != again.tick_us.size()) return "a different number of ticks";
+  for (int i = 0; i < kTaskCount; ++i) {
+    const TaskSamples &a = first.task[i], &b = again.task[i];
+    if (a.frame != b.frame || a.forced != b.forced) return std::string("other runs of ") + kSchedule[static_cast<std::size_t>(i)].name;
+  }
+  for (int m = 0; m < loop::kModeCount; ++m) {
+    if (first.mode_ticks[m] != again.mode_ticks[m]) return "other ticks per mode";
+  }
+  if (first.contact_patterns != again.contact_patterns) return "other stance patterns";
+  if (first.falls != again.falls || first.faults != again.faults) return "other falls or faults";
+  return "";
+}
+
+/// The repeat floor of one task: run by run, the least time over the passes in which that run's
+/// tick was undisturbed (a run disturbed in every pass stays disturbed, at its least time). The
+/// closed loop is deterministic (passes_differ checks it), so every pass runs the same task on the
+/// same data at the same point of the run; what differs between passes came from outside the task:
+/// the hypervisor's pauses, interrupts, other threads. The minimum keeps the task's own variation
+/// (its paths, its data, its caches as the schedule leaves them), which repeats in every pass.
+TaskSamples repeat_floor(const std::vector<const RunRecord*>& passes, int task) {
+  const TaskSamples& first = passes.front()->task[task];
+  TaskSamples f = first;
+  for (std::size_t j = 0; j < first.us.size(); ++j) {
+    double best_clean = std::numeric_limits<double>::infinity(), best_any = best_clean;
+    for (const RunRecord* p : passes) {
+      const TaskSamples& s = p->task[task];
+      best_any = std::min(best_any, s.us[j]);
+      if (!s.switched[j]) best_clean = std::min(best_clean, s.us[j]);
+    }
+    const bool clean = std::isfinite(best_clean);
+    f.us[j] = clean ? best_clean : best_any;
+    f.switched[j] = clean ? 0 : 1;
+  }
+  return f;
 }
 
 TaskReport summarise(const loop::TaskSpec& spec, const TaskSamples& s) {
@@ -1741,6 +1790,7 @@ struct Frame {
   std::uint32_t budget_us = 0;
   double sum_max_us = 0.0, sum_bound_us = 0.0;
   double solver_bound_us = 0.0;  ///< the solver rows' part of sum_bound_us
+  double sum_bound_one_pass_us = 0.0;  ///< the same with the 1 kHz rows at the first pass's pWCET (for comparison)
   double fast_p999_us = 0.0;     ///< the 1 kHz rows' undisturbed p99.9, summed (for scale beside their pWCETs)
   double max_tick_us = 0.0, p999_tick_us = 0.0;  ///< the real ticks of this frame (sum of their tasks)
   std::size_t ticks = 0;
@@ -1870,6 +1920,13 @@ int main(int argc, char** argv) {
   // ---- the run (and, with --ftz-compare, the same episodes without flush-to-zero, interleaved) ----
   auto rec = std::make_unique<RunRecord>();
   std::unique_ptr<RunRecord> cmp = o.ftz_compare ? std::make_unique<RunRecord>() : nullptr;
+  // The repeat passes: the same episodes timed again, each right after the first pass's, for the
+  // 1 kHz rows' bounds (repeat_floor).
+  std::vector<std::unique_ptr<RunRecord>> again;
+  for (int p = 1; p < o.passes; ++p) {
+    again.push_back(std::make_unique<RunRecord>());
+    again.back()->repeat = true;
+  }
   // Problems re-solved for the solver bound: 120 for the default run, fewer for short runs
   // (each costs 31 x repeats solves; under qemu that is what takes the time).
   const std::size_t problems = o.quick ? 12 : static_cast<std::size_t>(std::clamp(o.cycles / 2000L, 12L, 120L));
@@ -1883,6 +1940,7 @@ int main(int argc, char** argv) {
     run_episode(kEpisodes[e], n, *rec, main_mode);
     const long ran = static_cast<long>(rec->tick_us.size() - before);
     if (cmp) run_episode(kEpisodes[e], ran, *cmp, ProbeMode::FtzOff);
+    for (auto& a : again) run_episode(kEpisodes[e], ran, *a, main_mode);
     left -= ran;
     std::fprintf(stderr, "wcet_report: %s\n", rec->episode_lines.back().c_str());
   }
@@ -1898,6 +1956,18 @@ int main(int argc, char** argv) {
   for (const loop::TaskSpec& t : kSchedule) tasks.push_back(summarise(t, rec->task[static_cast<int>(t.id)]));
   std::vector<TaskReport> clean;  // the ticks the thread ran through (bounds, targets)
   for (const loop::TaskSpec& t : kSchedule) clean.push_back(summarise(t, clean_of(rec->task[static_cast<int>(t.id)])));
+  std::vector<const RunRecord*> passes{rec.get()};
+  for (const auto& a : again) {
+    const std::string why = passes_differ(*rec, *a);
+    if (!why.empty()) {
+      std::fprintf(stderr, "wcet_report: pass %zu ran differently from the first (%s): the run is not deterministic\n",
+                   passes.size() + 1, why.c_str());
+      return 1;
+    }
+    passes.push_back(a.get());
+  }
+  std::vector<TaskReport> floors;  // the repeat floor of the undisturbed runs (the 1 kHz rows' bounds)
+  for (const loop::TaskSpec& t : kSchedule) floors.push_back(summarise(t, clean_of(repeat_floor(passes, static_cast<int>(t.id)))));
   std::vector<TaskReport> tasks_cmp;
   if (cmp) {
     for (const loop::TaskSpec& t : kSchedule) tasks_cmp.push_back(summarise(t, cmp->task[static_cast<int>(t.id)]));
@@ -2054,7 +2124,7 @@ int main(int argc, char** argv) {
   for (std::size_t i = 0; i < tasks.size(); ++i) {
     TaskReport& t = tasks[i];
     for (int f = 0; f < kFrames; ++f) {
-      double b = clean[i].pwcet_us;  // the 1 kHz tasks: the pWCET of the ticks undisturbed
+      double b = floors[i].pwcet_us;  // the 1 kHz tasks: the pWCET of their repeat floor
       if (t.spec->id == TaskId::Stage1) b = s1.bound_us;
       if (t.spec->id == TaskId::Stage2) {
         b = loop::kStage2SliceIterations[static_cast<std::size_t>(f % kPeriod)] * s2.sweep.per_iteration_us +
@@ -2080,6 +2150,7 @@ int main(int argc, char** argv) {
       all_counted = all_counted && ft.instructions >= 0.0;
       fr.sum_max_us += ft.max_us;
       fr.sum_bound_us += ft.bound_us;
+      fr.sum_bound_one_pass_us += is_solver(*t.spec) ? ft.bound_us : clean[static_cast<std::size_t>(ft.task)].pwcet_us;
       if (is_solver(*t.spec)) fr.solver_bound_us += ft.bound_us;
       else fr.fast_p999_us += clean[static_cast<std::size_t>(ft.task)].frame[static_cast<std::size_t>(f)].p999_us;
       fr.tasks.push_back(ft);
@@ -2103,9 +2174,10 @@ int main(int argc, char** argv) {
     fr.p999_tick_clean_us = cs.p999_us;
     frames.push_back(fr);
   }
-  double worst_bound = 0.0, worst_tick = 0.0, worst_clean_tick = 0.0;
+  double worst_bound = 0.0, worst_bound_one_pass = 0.0, worst_tick = 0.0, worst_clean_tick = 0.0;
   for (const Frame& f : frames) {
     worst_bound = std::max(worst_bound, f.sum_bound_us);
+    worst_bound_one_pass = std::max(worst_bound_one_pass, f.sum_bound_one_pass_us);
     worst_tick = std::max(worst_tick, f.max_tick_us);
     worst_clean_tick = std::max(worst_clean_tick, f.max_tick_clean_us);
   }
@@ -2114,6 +2186,64 @@ int main(int argc, char** argv) {
   const std::uint64_t late_fast_tasks_clean = rec->late_by_solver_frames_clean * static_cast<std::uint64_t>(fast_rows);
   const double target_us = 0.7 * loop::kTickUs;
   const bool emulated_times = plat.emulated;
+  // Every pass's own figures, and its largest undisturbed tick as the other passes measured the
+  // same tick (the same work: what one pass alone took longer over came from outside the firmware).
+  struct PassFigures {
+    std::uint64_t disturbed = 0, late_fast = 0, late_fast_clean = 0;
+    double max_tick_us = 0.0, max_tick_clean_us = 0.0;
+    std::size_t max_tick_clean_at = 0;
+    std::vector<double> same_tick_elsewhere_us;  ///< that tick in the other passes, in pass order
+  };
+  std::vector<PassFigures> pass_figures;
+  for (const RunRecord* p : passes) {
+    PassFigures f;
+    f.disturbed = p->switched_ticks;
+    f.late_fast = p->late_by_solver_frames * static_cast<std::uint64_t>(fast_rows);
+    f.late_fast_clean = p->late_by_solver_frames_clean * static_cast<std::uint64_t>(fast_rows);
+    for (std::size_t k = 0; k < p->tick_us.size(); ++k) {
+      f.max_tick_us = std::max(f.max_tick_us, p->tick_us[k]);
+      if (!p->tick_switched[k] && p->tick_us[k] > f.max_tick_clean_us) {
+        f.max_tick_clean_us = p->tick_us[k];
+        f.max_tick_clean_at = k;
+      }
+    }
+    for (const RunRecord* q : passes) {
+      if (q != p) f.same_tick_elsewhere_us.push_back(q->tick_us[f.max_tick_clean_at]);
+    }
+    pass_figures.push_back(f);
+  }
+  // The repeat floor of the ticks: at every tick the least undisturbed total over the passes (a
+  // tick one pass really measured), and the robot's timeline (late frames) over those ticks.
+  struct FloorTicks {
+    std::size_t ticks = 0, disturbed_in_every_pass = 0;
+    double max_tick_us = 0.0, largest_delay_us = 0.0;
+    std::uint64_t late_frames = 0, late_by_solver_frames = 0;
+  } floor_ticks;
+  {
+    double delay_all = 0.0, delay_fast = 0.0;
+    for (std::size_t k = 0; k < rec->tick_us.size(); ++k) {
+      if (rec->tick_first[k]) delay_all = delay_fast = 0.0;
+      const RunRecord* best = nullptr;
+      for (const RunRecord* p : passes) {
+        if (!p->tick_switched[k] && (best == nullptr || p->tick_us[k] < best->tick_us[k])) best = p;
+      }
+      if (best == nullptr) {  // as in each pass's own timeline: a disturbed tick starts it anew
+        ++floor_ticks.disturbed_in_every_pass;
+        delay_all = delay_fast = 0.0;
+        continue;
+      }
+      ++floor_ticks.ticks;
+      floor_ticks.max_tick_us = std::max(floor_ticks.max_tick_us, best->tick_us[k]);
+      if (delay_all > 0.0) {
+        ++floor_ticks.late_frames;
+        if (delay_fast <= 0.0) ++floor_ticks.late_by_solver_frames;
+      }
+      floor_ticks.largest_delay_us = std::max(floor_ticks.largest_delay_us, delay_all);
+      delay_all = std::max(0.0, delay_all + best->tick_us[k] - loop::kTickUs);
+      delay_fast = std::max(0.0, delay_fast + best->tick_fast_us[k] - loop::kTickUs);
+    }
+  }
+  const std::uint64_t late_fast_tasks_floor = floor_ticks.late_by_solver_frames * static_cast<std::uint64_t>(fast_rows);
   const MachineFit robot = cg.ran ? fit_on(frames, o.robot_ipus) : MachineFit{};
   // This host's own rate on the solver's iterations, for scale: stage 2's middle slice.
   const double host_ipus = s2.iteration_instructions > 0.0 && s2.sweep.median_iteration_us > 0.0
@@ -2130,6 +2260,8 @@ int main(int argc, char** argv) {
       std::to_string(rec->episodes) + " episodes), through the firmware's TaskProbe (one function of the tool per "
       "task), one MPC period with both solvers on their cap path every " + std::to_string(kBurstPeriodTicks) +
       " ticks, flush-to-zero " + (o.no_ftz ? "off (--no-ftz)" : "on as on the robot") +
+      "; " + std::to_string(passes.size()) + " timed passes of the same episodes (the figures are the first pass's; "
+      "a 1 kHz task's bound is the pWCET of its repeat floor, run by run the least time over the passes)"
       "; pWCET: Gumbel fit (maximum likelihood) to block maxima, per-run exceedance " + num(kExceedance, 12) +
       "; solver bound: set-up (p99 over the cap-path solves) + cap x worst measured iteration (re-solved "
       "closed-loop problems); stack: measured paint per task (instrumented pass) and the static bound of the "
@@ -2173,7 +2305,8 @@ int main(int argc, char** argv) {
         << (stack.complete() && stack.entry_bound > 0 ? std::to_string(stack.entry_bound) : "null")
         << ", \"instrumented_runs\": " << t.instrumented_runs << ", \"underflow_runs\": " << t.underflow_runs
         << ", \"instructions\": " << count_or_null(t.instructions) << ", \"clean\": {" << stats_json(clean[i].all)
-        << ", \"pwcet_us\": " << num(clean[i].pwcet_us) << "}, \"instructions_per_frame\": [";
+        << ", \"pwcet_us\": " << num(clean[i].pwcet_us) << "}, \"repeat_floor\": {" << stats_json(floors[i].all)
+        << ", \"pwcet_us\": " << num(floors[i].pwcet_us) << "}, \"instructions_per_frame\": [";
       for (int f = 0; f < kFrames; ++f) {
         j << (f ? ", " : "") << (t.runs_in[static_cast<std::size_t>(f)] ? count_or_null(t.instructions_frame[static_cast<std::size_t>(f)]) : "null");
       }
@@ -2206,7 +2339,8 @@ int main(int argc, char** argv) {
       const Frame& f = frames[i];
       j << "    {\"index\": " << f.index << ", \"frame_us\": " << num(f.frame_us, 0) << ", \"limit_us\": "
         << num(f.limit_us, 0) << ", \"budget_us\": " << f.budget_us << ", \"sum_max_us\": " << num(f.sum_max_us)
-        << ", \"sum_bound_us\": " << num(f.sum_bound_us) << ", \"solver_bound_us\": " << num(f.solver_bound_us)
+        << ", \"sum_bound_us\": " << num(f.sum_bound_us) << ", \"sum_bound_one_pass_us\": " << num(f.sum_bound_one_pass_us)
+        << ", \"solver_bound_us\": " << num(f.solver_bound_us)
         << ", \"fast_p999_us\": " << num(f.fast_p999_us) << ", \"max_tick_us\": " << num(f.max_tick_us)
         << ", \"p999_tick_us\": " << num(f.p999_tick_us) << ", \"ticks\": " << f.ticks
         << ", \"max_tick_clean_us\": " << num(f.max_tick_clean_us) << ", \"p999_tick_clean_us\": "
@@ -2285,8 +2419,25 @@ int main(int argc, char** argv) {
     j << "  \"disturbed_ticks\": {\"any\": " << rec->switched_ticks << ", \"context_switch\": " << rec->cswitch_ticks
       << ", \"page_fault\": " << rec->fault_ticks << "},\n";
     j << "  \"steal_seconds\": " << num(steal_s, 2) << ",\n";
+    j << "  \"passes\": [";
+    for (std::size_t p = 0; p < pass_figures.size(); ++p) {
+      const PassFigures& f = pass_figures[p];
+      j << (p ? ", " : "") << "{\"pass\": " << p + 1 << ", \"disturbed_ticks\": " << f.disturbed
+        << ", \"max_tick_us\": " << num(f.max_tick_us) << ", \"max_tick_clean_us\": " << num(f.max_tick_clean_us)
+        << ", \"late_fast_tasks\": " << f.late_fast << ", \"late_fast_tasks_clean\": " << f.late_fast_clean
+        << ", \"max_tick_clean_in_other_passes_us\": [";
+      for (std::size_t q = 0; q < f.same_tick_elsewhere_us.size(); ++q) j << (q ? ", " : "") << num(f.same_tick_elsewhere_us[q]);
+      j << "]}";
+    }
+    j << "],\n";
+    j << "  \"repeat_floor_ticks\": {\"ticks\": " << floor_ticks.ticks << ", \"disturbed_in_every_pass\": "
+      << floor_ticks.disturbed_in_every_pass << ", \"max_tick_us\": " << num(floor_ticks.max_tick_us)
+      << ", \"late_frames\": " << floor_ticks.late_frames << ", \"late_by_solver_frames\": "
+      << floor_ticks.late_by_solver_frames << ", \"late_fast_tasks\": " << late_fast_tasks_floor
+      << ", \"largest_delay_us\": " << num(floor_ticks.largest_delay_us) << "},\n";
     j << "  \"targets\": {\"limit_us\": " << num(target_us, 0) << ", \"worst_frame_bound_us\": " << num(worst_bound)
       << ", \"worst_frame_bound_ok\": " << (worst_bound <= target_us ? "true" : "false")
+      << ", \"worst_frame_bound_one_pass_us\": " << num(worst_bound_one_pass)
       << ", \"max_tick_us\": " << num(worst_tick) << ", \"max_tick_ok\": " << (worst_tick <= target_us ? "true" : "false")
       << ", \"max_tick_clean_us\": " << num(worst_clean_tick) << ", \"max_tick_clean_ok\": "
       << (worst_clean_tick <= target_us ? "true" : "false")
@@ -2400,6 +2551,8 @@ int main(int argc, char** argv) {
   md << "| worst frame by bound (sum of per-task bounds, solver slices at their worst iteration) <= " << num(target_us, 0)
      << " us | " << num(worst_bound, 1) << " us | " << (worst_bound <= target_us ? "yes" : "**no**")
      << (emulated_times ? " (emulated)" : "") << " |\n";
+  md << "| (for comparison, not a target: the same with the 1 kHz rows at the first pass's pWCET) | "
+     << num(worst_bound_one_pass, 1) << " us | |\n";
   md << "| largest measured tick <= " << num(target_us, 0) << " us | " << num(worst_tick, 1) << " us | "
      << (worst_tick <= target_us ? "yes" : "**no**") << (emulated_times ? " (emulated)" : "") << " |\n";
   md << "| largest measured tick undisturbed <= " << num(target_us, 0) << " us | " << num(worst_clean_tick, 1)
@@ -2448,6 +2601,13 @@ int main(int argc, char** argv) {
     md << tasks[i].spec->name << " p99.9 " << num(clean[i].all.p999_us, 1) << ", max " << num(clean[i].all.max_us, 1)
        << ", pWCET " << num(clean[i].pwcet_us, 1) << "; ";
   }
+  md << "\nRepeat floor (" << passes.size() << " passes; run by run the least undisturbed time; the 1 kHz rows' "
+        "bounds), us: ";
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    md << tasks[i].spec->name << " p99.9 " << num(floors[i].all.p999_us, 1) << ", max " << num(floors[i].all.max_us, 1)
+       << ", pWCET " << num(floors[i].pwcet_us, 1) << "; ";
+  }
+  md << "\n";
   md << "\nTimes in us. Stage 2 runs in every frame (its budget above is its largest frame's); its slices:\n\n";
   md << "| stage 2 in frame | iterations | budget us | samples | median | p99 | p99.9 | max | overruns | bound us | instructions |\n";
   md << "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
@@ -2473,11 +2633,27 @@ int main(int argc, char** argv) {
        << count_or_dash(f.instructions) << " |\n";
   }
   md << "\nAgainst the 1000 us tick and the schedule's limit of " << loop::kFrameLimitUs << " us for a frame's budgets. "
-        "The bound of a 1 kHz task is its pWCET over the undisturbed ticks; stage 1's is its solver bound; a stage 2 slice's is its iterations x "
+        "The bound of a 1 kHz task is the pWCET of its repeat floor (run by run, the least undisturbed time over the "
+        "passes: what repeats in every pass is the task's, a pause of the machine in one pass is not); stage 1's is its solver bound; a stage 2 slice's is its iterations x "
         "the worst iteration, plus the set-up in the period's first frame and the end of the solve in its last. The "
         "largest tick is the largest sum of one real tick's task times (the executive's own clock reads and "
         "bookkeeping between the rows are not in it).\n";
 
+  md << "\n## Passes\n\nEvery pass runs the same episodes (each right after the first pass's; the figures above are the first "
+        "pass's):\n\n| pass | disturbed ticks | largest tick us | largest undisturbed tick us | that tick in the "
+        "other passes us | late_fast_tasks (undisturbed) |\n|---:|---:|---:|---:|---:|---:|\n";
+  for (std::size_t p = 0; p < pass_figures.size(); ++p) {
+    const PassFigures& f = pass_figures[p];
+    md << "| " << p + 1 << " | " << f.disturbed << " | " << num(f.max_tick_us, 1) << " | " << num(f.max_tick_clean_us, 1)
+       << " | ";
+    for (std::size_t q = 0; q < f.same_tick_elsewhere_us.size(); ++q) md << (q ? " / " : "") << num(f.same_tick_elsewhere_us[q], 1);
+    md << (f.same_tick_elsewhere_us.empty() ? "-" : "") << " | " << f.late_fast << " (" << f.late_fast_clean << ") |\n";
+  }
+  md << "\nThe ticks' repeat floor (at every tick the least undisturbed time over the passes, a tick one pass really "
+        "measured; " << floor_ticks.disturbed_in_every_pass << " ticks were disturbed in every pass): largest tick "
+     << num(floor_ticks.max_tick_us, 1) << " us; on its timeline " << floor_ticks.late_frames << " frames would start "
+        "late, " << floor_ticks.late_by_solver_frames << " of them because of solver rows (late_fast_tasks "
+     << late_fast_tasks_floor << ", largest delay " << num(floor_ticks.largest_delay_us, 1) << " us).\n";
   md << "\n## Solvers\n\n";
   md << "Every " << kBurstPeriodTicks << " ticks one MPC period runs with the solvers on their cap path "
         "(`Firmware::force_solver_iteration_cap`): no convergence or divergence exit, and the centring keeps mu above "
@@ -2697,5 +2873,8 @@ int main(int argc, char** argv) {
               "disturbed; load %s -> %s\n", static_cast<unsigned long long>(late_fast_tasks),
               static_cast<unsigned long long>(late_fast_tasks_clean), worst_tick, worst_clean_tick,
               static_cast<unsigned long long>(rec->switched_ticks), load_before.c_str(), load_after.c_str());
+  std::printf("worst frame by bound %.1f us (%.1f with the 1 kHz rows at the first pass's pWCETs); over %zu passes, "
+              "the ticks' repeat floor: largest tick %.1f us, late_fast_tasks %llu\n", worst_bound, worst_bound_one_pass,
+              passes.size(), floor_ticks.max_tick_us, static_cast<unsigned long long>(late_fast_tasks_floor));
   return 0;
 }
