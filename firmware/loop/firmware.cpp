@@ -52,7 +52,6 @@ ConfigStatus Firmware<S1, S2>::configure(const FirmwareConfig& config, const con
 template <class S1, class S2>
 void Firmware<S1, S2>::tick() {
   now_us_ = clock_.now_us();
-  overrun_ = false;
   const std::uint32_t frame = tick_ % kHyperperiodTicks;
   for (const TaskSpec& t : kSchedule) {
     if (!runs_in(t, frame)) continue;
@@ -68,7 +67,7 @@ void Firmware<S1, S2>::tick() {
     st.record(us, task_budget_us(t, frame));
     st.last_ns = ns;
     task_us_[static_cast<int>(t.id)] = static_cast<float>(ns * 1e-3);
-    overrun_ = overrun_ || us > task_budget_us(t, frame);
+    flags_.overrun = flags_.overrun || us > task_budget_us(t, frame);
   }
   // Stage 2's whole solve time: its slices over the period.
   stage2_slices_us_ += task_us_[static_cast<int>(TaskId::Stage2)];
@@ -96,7 +95,7 @@ void Firmware<S1, S2>::run(TaskId id) {
 template <class S1, class S2>
 void Firmware<S1, S2>::read_inputs() {
   hal::MotorStates fresh = joints_;
-  bus_status_ = motors_.receive(fresh);
+  flags_.bus_status = motors_.receive(fresh);
   for (int j = 0; j < hal::kNumJoints; ++j) {
     if (finite_joint(fresh.joint[j])) {
       joints_.joint[j] = fresh.joint[j];
@@ -105,8 +104,8 @@ void Firmware<S1, S2>::read_inputs() {
     }
   }
   hal::ImuSample imu;
-  imu_status_ = imu_.read(imu);
-  if (imu_status_ == hal::Status::Ok && robot_estimator_.on_imu(imu) != estimation::SampleStatus::Accepted) {
+  flags_.imu_status = imu_.read(imu);
+  if (flags_.imu_status == hal::Status::Ok && robot_estimator_.on_imu(imu) != estimation::SampleStatus::Accepted) {
     ++counters_.imu_rejected;
   }
   hal::MocapPose pose;
@@ -133,37 +132,11 @@ void Firmware<S1, S2>::estimate() {
 
 template <class S1, class S2>
 void Firmware<S1, S2>::safety() {
-  SupervisorInput in;
-  in.now_us = now_us_;
-  in.imu_valid = robot_.imu_valid && imu_status_ != hal::Status::DeviceError;
-  in.imu_age_us = robot_.imu_age_us;
-  in.robot_mocap_valid = robot_.position_valid;
-  in.box_mocap_valid = box_.valid;
-  in.mocap_stale = robot_.mocap_stale || box_.stale;
-  const JointHealth joints = joint_health(joints_, now_us_);
-  in.motors_all_replied = joints.all_replied;
-  in.oldest_motor_reply_us = joints.oldest_reply_us;
-  in.motor_fault = joints.fault;
-  in.joints_within_limits = joints.within_limits;
-  in.bus_error = bus_status_ == hal::Status::DeviceError;
-  in.tilt_rad = tilt_rad_;
-  in.head_on_face = push_.head.on_face;
-  in.aligned = push_.aligned;
-  in.contact_lost_now = push_.verdict.contact != ContactLoss::None;
-  in.stalled = push_.verdict.stalled;
-  in.push_unsafe = push_.verdict.unsafe;
-  in.box_tipping = push_.verdict.box_tipping;
-  in.box_upright = box_.valid && box_.tilt_rad <= kBoxUpright_rad;
-  const PlanOutcome plan = mpc_.take_outcome();
-  in.plan_failed = plan.failed;
-  in.plan_ok = plan.ok;
-  in.overrun = overrun_;
-  in.output_nonfinite = output_nonfinite_;
-  in.command_refused = command_refused_;
-  in.leg_control_failed = leg_failed_;
-  in.path_done = push_.path_done;
-  in.stop_requested = stop_requested_;
-  supervisor_.update(in);
+  // An overrun of any row since the last safety row counts once, here: the rows after this one
+  // (leg control, motors, log, the solvers' slices) overran in the previous tick.
+  supervisor_.update(supervisor_input(now_us_, robot_, box_, joint_health(joints_, now_us_), tilt_rad_, push_,
+                                      mpc_.take_outcome(), flags_));
+  flags_.overrun = false;
   if (supervisor_.push_lowered()) mpc_.lower_push();
   if (supervisor_.entered()) {
     apply_entry_actions(entry_actions(supervisor_.previous_mode(), supervisor_.mode(),
@@ -187,7 +160,7 @@ void Firmware<S1, S2>::apply_entry_actions(const EntryActions& a) {
 template <class S1, class S2>
 void Firmware<S1, S2>::leg_control() {
   const Mode m = supervisor_.mode();
-  leg_failed_ = false;
+  flags_.leg_control_failed = false;
   if (m == Mode::Boot || m == Mode::WaitSensors || m == Mode::Damping) {
     legs_.damping(joints_, commands_);
   } else if (m == Mode::StandUp) {
@@ -198,7 +171,7 @@ void Firmware<S1, S2>::leg_control() {
   } else {
     const control::LegControlInput in = leg_control_input<N>(robot_, joints_, gait_, mpc_.released());
     if (legs_.compute(in, commands_) == control::LegControlStatus::BadInput) {
-      leg_failed_ = true;  // compute() gave a damping set; the supervisor damps from the next tick
+      flags_.leg_control_failed = true;  // compute() gave a damping set; the supervisor damps from the next tick
       ++counters_.leg_control_rejected;
     }
   }
@@ -206,14 +179,14 @@ void Firmware<S1, S2>::leg_control() {
 
 template <class S1, class S2>
 void Firmware<S1, S2>::write_motors() {
-  output_nonfinite_ = !hal::commands_are_finite(commands_);
-  if (output_nonfinite_) {
+  flags_.output_nonfinite = !hal::commands_are_finite(commands_);
+  if (flags_.output_nonfinite) {
     ++counters_.nonfinite_outputs;
     legs_.damping(joints_, commands_);
   }
   const hal::Status st = motors_.send(commands_);
   // A full queue drops frames (the reply timeout notices); a refusal is a fault.
-  command_refused_ = st == hal::Status::InvalidCommand || st == hal::Status::DeviceError || st == hal::Status::Closed;
+  flags_.command_refused = st == hal::Status::InvalidCommand || st == hal::Status::DeviceError || st == hal::Status::Closed;
   if (st != hal::Status::Ok) ++counters_.commands_refused;
 }
 

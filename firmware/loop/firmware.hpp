@@ -16,6 +16,7 @@
 #include "firmware/loop/mpc_task.hpp"
 #include "firmware/loop/schedule.hpp"
 #include "firmware/loop/supervisor.hpp"
+#include "firmware/loop/supervisor_input.hpp"
 #include "firmware/loop/task_stats.hpp"
 #include "hal/interfaces.hpp"
 
@@ -45,7 +46,7 @@ class Firmware {
 
   ConfigStatus configure(const FirmwareConfig& config, const control::Path& path);
   void set_controller(ControllerKind c) { mpc_.set_controller(c); }
-  void request_stop() { stop_requested_ = true; }
+  void request_stop() { flags_.stop_requested = true; }
   /// Damping from the next tick on, whatever the mode (a program that exits ends here).
   void request_damping() { supervisor_.request_damping(); }
 
@@ -116,10 +117,7 @@ class Firmware {
   PushObservation push_{};
   double tilt_rad_ = 0.0;
   hal::MotorCommands commands_{};
-  hal::Status bus_status_ = hal::Status::Ok;
-  hal::Status imu_status_ = hal::Status::Ok;
-  bool stop_requested_ = false;
-  bool output_nonfinite_ = false, command_refused_ = false, leg_failed_ = false, overrun_ = false;
+  ExecutiveFlags flags_{};  ///< overrun: a row's, from the last safety row on
   double stand_start_q_[hal::kNumJoints] = {};
   double stand_q_[hal::kNumJoints] = {};
   float task_us_[kTaskCount] = {};  ///< the tasks' last run times, for the log

@@ -28,6 +28,7 @@ bool same_float(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 }  // namespace
 
 Status SimMotorBus::send(const MotorCommands& commands) {
+  if (send_delay_us_ > 0) spin_for_us(send_delay_us_);
   if (bus_off_) {
     ++stats_.frames_dropped;
     return Status::DeviceError;

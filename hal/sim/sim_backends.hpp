@@ -65,6 +65,8 @@ class SimMotorBus final : public MotorBus {
   /// Fault injection: every receive() takes at least `us` of real time (a slow driver call),
   /// 0 to stop.
   void set_receive_delay_us(std::uint32_t us) { receive_delay_us_ = us; }
+  /// Fault injection: every send() takes at least `us` of real time, 0 to stop.
+  void set_send_delay_us(std::uint32_t us) { send_delay_us_ = us; }
 
  private:
   JointLimits limits_;
@@ -80,6 +82,7 @@ class SimMotorBus final : public MotorBus {
   double offset_rad_[kNumJoints] = {};
   TimeUs drop_until_us_[kNumJoints] = {};
   std::uint32_t receive_delay_us_ = 0;
+  std::uint32_t send_delay_us_ = 0;
 };
 
 class SimImu final : public ImuSource {

@@ -2,6 +2,7 @@
 #include "firmware/loop/log_ring.hpp"
 #include "firmware/loop/schedule.hpp"
 #include "firmware/loop/supervisor.hpp"
+#include "firmware/loop/supervisor_input.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -380,4 +381,126 @@ TEST(ConfigCheck, TheFirmwareRefusesAConfigurationItCannotRun) {
   CHECK(check(c, 2) == ConfigStatus::BadParams);
   c.robot.low_push_height_m = std::numeric_limits<double>::quiet_NaN();
   CHECK(check(c, 2) == ConfigStatus::BadParams);
+}
+
+// ---- the supervisor's input, gathered from the tick's data ------------------------------------
+
+namespace {
+
+struct TickData {
+  locopush::estimation::RobotEstimate robot{};
+  locopush::estimation::BoxEstimate box{};
+  JointHealth joints{};
+  PushObservation push{};
+  PlanOutcome plan{};
+  ExecutiveFlags flags{};
+  TickData() {
+    robot.imu_valid = robot.position_valid = true;
+    robot.mocap_stale = false;
+    box.valid = true;
+    box.stale = false;
+    joints.all_replied = true;
+    joints.oldest_reply_us = 0;
+  }
+  SupervisorInput gather() const { return supervisor_input(1000, robot, box, joints, 0.1, push, plan, flags); }
+};
+
+}  // namespace
+
+TEST_GROUP(SupervisorInputGathering){};
+
+TEST(SupervisorInputGathering, AnImuTheHalReportsBrokenIsInvalidWhateverItsLastEstimate) {
+  TickData d;
+  CHECK_TRUE(d.gather().imu_valid);
+  d.flags.imu_status = locopush::hal::Status::NoData;  // no new sample this tick: the estimate decides
+  CHECK_TRUE(d.gather().imu_valid);
+  d.flags.imu_status = locopush::hal::Status::DeviceError;
+  CHECK_FALSE(d.gather().imu_valid);
+}
+
+TEST(SupervisorInputGathering, OnlyADeviceErrorOfTheMotorBusIsABusError) {
+  TickData d;
+  for (const auto st : {locopush::hal::Status::Ok, locopush::hal::Status::NoData, locopush::hal::Status::WouldBlock}) {
+    d.flags.bus_status = st;
+    CHECK_FALSE(d.gather().bus_error);
+  }
+  d.flags.bus_status = locopush::hal::Status::DeviceError;
+  CHECK_TRUE(d.gather().bus_error);
+}
+
+TEST(SupervisorInputGathering, EitherBodysStaleMocapIsStaleMocap) {
+  TickData d;
+  CHECK_FALSE(d.gather().mocap_stale);
+  d.box.stale = true;
+  CHECK_TRUE(d.gather().mocap_stale);
+  d.box.stale = false;
+  d.robot.mocap_stale = true;
+  CHECK_TRUE(d.gather().mocap_stale);
+}
+
+TEST(SupervisorInputGathering, TheBoxStandsUprightOnlyWhenItsEstimateIsValidAndLevel) {
+  TickData d;
+  d.box.tilt_rad = 0.5 * kBoxUpright_rad;
+  CHECK_TRUE(d.gather().box_upright);
+  d.box.tilt_rad = 2.0 * kBoxUpright_rad;
+  CHECK_FALSE(d.gather().box_upright);
+  d.box.tilt_rad = 0.0;
+  d.box.valid = false;  // a lost box reads level: it must not count as standing again
+  CHECK_FALSE(d.gather().box_upright);
+}
+
+TEST(SupervisorInputGathering, EveryKindOfContactLossIsContactLost) {
+  TickData d;
+  CHECK_FALSE(d.gather().contact_lost_now);
+  for (const ContactLoss c : {ContactLoss::Jumped, ContactLoss::TurnedAway, ContactLoss::NotFollowing}) {
+    d.push.verdict.contact = c;
+    CHECK_TRUE(d.gather().contact_lost_now);
+  }
+}
+
+TEST(SupervisorInputGathering, TheExecutivesOwnFlagsAndThePlansOutcomeReachTheirFields) {
+  TickData d;
+  const SupervisorInput quiet = d.gather();
+  CHECK_FALSE(quiet.overrun || quiet.output_nonfinite || quiet.command_refused || quiet.leg_control_failed ||
+              quiet.stop_requested || quiet.plan_failed || quiet.plan_ok);
+  d.flags.overrun = true;
+  CHECK_TRUE(d.gather().overrun);
+  d.flags = ExecutiveFlags{};
+  d.flags.output_nonfinite = true;
+  CHECK_TRUE(d.gather().output_nonfinite);
+  d.flags = ExecutiveFlags{};
+  d.flags.command_refused = true;
+  CHECK_TRUE(d.gather().command_refused);
+  d.flags = ExecutiveFlags{};
+  d.flags.leg_control_failed = true;
+  CHECK_TRUE(d.gather().leg_control_failed);
+  d.flags = ExecutiveFlags{};
+  d.flags.stop_requested = true;
+  CHECK_TRUE(d.gather().stop_requested);
+  d.plan.failed = true;
+  CHECK_TRUE(d.gather().plan_failed);
+  d.plan = PlanOutcome{};
+  d.plan.ok = true;
+  CHECK_TRUE(d.gather().plan_ok);
+}
+
+TEST(SupervisorInputGathering, TheJointsHealthAndThePushObservationPassThrough) {
+  TickData d;
+  d.joints.fault = true;
+  d.joints.within_limits = false;
+  d.joints.oldest_reply_us = 1234;
+  d.push.head.on_face = false;
+  d.push.aligned = true;
+  d.push.path_done = true;
+  d.push.verdict.stalled = true;
+  d.push.verdict.box_tipping = true;
+  const SupervisorInput in = d.gather();
+  CHECK_TRUE(in.motor_fault);
+  CHECK_FALSE(in.joints_within_limits);
+  LONGS_EQUAL(1234, in.oldest_motor_reply_us);
+  CHECK_FALSE(in.head_on_face);
+  CHECK_TRUE(in.aligned && in.path_done && in.stalled && in.box_tipping);
+  CHECK_FALSE(in.push_unsafe);
+  DOUBLES_EQUAL(0.1, in.tilt_rad, 0.0);
+  LONGS_EQUAL(1000, in.now_us);
 }

@@ -91,6 +91,8 @@ expect "solver not converged" '^push -> hold @[0-9]+' 0 3 'plan_fallbacks \+3'
 entered_within "solver not converged" hold 9 13
 # Repeated overruns -> hold.
 expect "repeated overruns" '^push -> hold @[0-9]+' 0 10 'fault overruns \+1'
+# The same from a row that runs after the safety row (it is seen in the next tick's).
+expect "overruns after the safety row" '^push -> hold @[0-9]+' 0 10 'fault overruns \+1'
 
 count=$(echo "$table" | grep '^| ' | grep -vc -e '^| fault |' -e '^|---' || true)
 echo "checked $rows rows; the table has $count"

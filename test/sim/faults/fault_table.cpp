@@ -252,6 +252,14 @@ std::vector<Row> rows() {
                  c.firmware.supervisor.overrun_window_ticks = 5;
                },
                [](sim::ClosedLoop& l) { l.bus().set_receive_delay_us(200); }, {"fault overruns"}});
+  // The same after the safety row: write_motors runs after it, so its overruns reach the
+  // supervisor in the next tick's safety row.
+  r.push_back({"overruns after the safety row", "every command write takes 200 us of real time (budget 60 us)",
+               [](sim::ClosedLoopConfig& c) {
+                 c.firmware.supervisor.overrun_limit = 5;
+                 c.firmware.supervisor.overrun_window_ticks = 5;
+               },
+               [](sim::ClosedLoop& l) { l.bus().set_send_delay_us(200); }, {"fault overruns"}});
   return r;
 }
 
