@@ -463,25 +463,30 @@ TEST(SupervisorInputGathering, TheExecutivesOwnFlagsAndThePlansOutcomeReachTheir
   const SupervisorInput quiet = d.gather();
   CHECK_FALSE(quiet.overrun || quiet.output_nonfinite || quiet.command_refused || quiet.leg_control_failed ||
               quiet.stop_requested || quiet.plan_failed || quiet.plan_ok);
-  d.flags.overrun = true;
-  CHECK_TRUE(d.gather().overrun);
+  // Each flag alone sets its own field and no other.
+  struct Pair {
+    bool ExecutiveFlags::*flag;
+    bool SupervisorInput::*field;
+  };
+  const Pair pairs[] = {{&ExecutiveFlags::overrun, &SupervisorInput::overrun},
+                        {&ExecutiveFlags::output_nonfinite, &SupervisorInput::output_nonfinite},
+                        {&ExecutiveFlags::command_refused, &SupervisorInput::command_refused},
+                        {&ExecutiveFlags::leg_control_failed, &SupervisorInput::leg_control_failed},
+                        {&ExecutiveFlags::stop_requested, &SupervisorInput::stop_requested}};
+  for (const Pair& set : pairs) {
+    d.flags = ExecutiveFlags{};
+    d.flags.*set.flag = true;
+    const SupervisorInput in = d.gather();
+    for (const Pair& other : pairs) CHECK_EQUAL(other.field == set.field, in.*other.field);
+  }
   d.flags = ExecutiveFlags{};
-  d.flags.output_nonfinite = true;
-  CHECK_TRUE(d.gather().output_nonfinite);
-  d.flags = ExecutiveFlags{};
-  d.flags.command_refused = true;
-  CHECK_TRUE(d.gather().command_refused);
-  d.flags = ExecutiveFlags{};
-  d.flags.leg_control_failed = true;
-  CHECK_TRUE(d.gather().leg_control_failed);
-  d.flags = ExecutiveFlags{};
-  d.flags.stop_requested = true;
-  CHECK_TRUE(d.gather().stop_requested);
   d.plan.failed = true;
   CHECK_TRUE(d.gather().plan_failed);
+  CHECK_FALSE(d.gather().plan_ok);
   d.plan = PlanOutcome{};
   d.plan.ok = true;
   CHECK_TRUE(d.gather().plan_ok);
+  CHECK_FALSE(d.gather().plan_failed);
 }
 
 TEST(SupervisorInputGathering, TheJointsHealthAndThePushObservationPassThrough) {
