@@ -489,6 +489,29 @@ struct Stage1Burst {
   Stage1Problem problem;
 };
 
+/// A robot's frame starts at its tick, or when the previous frame ends if that is later. The
+/// timeline is followed twice, with all rows and with the 1 kHz rows only: a frame late in the
+/// first and on time in the second was delayed by a solver.
+struct Lateness {
+  std::uint64_t late_frames = 0;            ///< frames that would start late, for any reason
+  std::uint64_t late_by_solver_frames = 0;  ///< of those, late only because of solver rows
+  double largest_delay_us = 0.0;
+  double delay_all_us = 0.0, delay_fast_us = 0.0;  ///< how late the next frame starts
+
+  /// A new timeline (an episode's first tick, or after a disturbed tick).
+  void restart() { delay_all_us = delay_fast_us = 0.0; }
+  /// One frame whose rows took total_us, of it fast_us in the 1 kHz rows.
+  void frame(double total_us, double fast_us) {
+    if (delay_all_us > 0.0) {
+      ++late_frames;
+      if (delay_fast_us <= 0.0) ++late_by_solver_frames;
+    }
+    largest_delay_us = std::max(largest_delay_us, delay_all_us);
+    delay_all_us = std::max(0.0, delay_all_us + total_us - loop::kTickUs);
+    delay_fast_us = std::max(0.0, delay_fast_us + fast_us - loop::kTickUs);
+  }
+};
+
 struct RunRecord {
   bool repeat = false;                 ///< a repeat pass: task and tick times only (no solver samples)
   TaskSamples task[kTaskCount];
@@ -508,13 +531,11 @@ struct RunRecord {
   std::map<std::string, std::uint64_t> stage2_forced_status;    ///< status of the replayed cap-path solves
   std::uint64_t stage1_failed_free = 0, stage2_failed_free = 0;  ///< unsolved outside the bursts
   // Lateness (a robot's frames start at the tick or when the previous one ends, if later).
-  std::uint64_t late_frames = 0;            ///< frames that would start late, for any reason
-  std::uint64_t late_by_solver_frames = 0;  ///< of those, late only because of solver rows
+  Lateness lateness;
   std::uint64_t fast_overruns = 0;          ///< 1 kHz task runs above their budget
-  double largest_delay_us = 0.0;
   // The same over the ticks the thread ran through (a disturbed tick starts the timeline anew).
-  std::uint64_t late_frames_clean = 0, late_by_solver_frames_clean = 0, fast_overruns_clean = 0;
-  double largest_delay_clean_us = 0.0;
+  Lateness lateness_clean;
+  std::uint64_t fast_overruns_clean = 0;
   std::uint64_t falls = 0, episodes = 0;
   std::map<std::string, std::uint32_t> faults;
   std::vector<std::string> episode_lines;
@@ -560,8 +581,8 @@ void run_episode(const Episode& e, long ticks, RunRecord& r, ProbeMode mode) {
   const bool main_pass = mode != ProbeMode::Instrumented && !r.repeat;
   long damping_ticks = 0;
   long done = 0;
-  double delay_all = 0.0, delay_fast = 0.0;  // how late this frame would start [us]
-  double delay_all_c = 0.0, delay_fast_c = 0.0;
+  r.lateness.restart();
+  r.lateness_clean.restart();
   bool period_forced = false, period_clean = true;
   double slice_us[kPeriod] = {};
   std::unique_ptr<Stage2Mpc> replay;
@@ -621,25 +642,11 @@ void run_episode(const Episode& e, long ticks, RunRecord& r, ProbeMode mode) {
     r.tick_frame.push_back(static_cast<std::uint8_t>(frame));
     r.tick_switched.push_back(switched ? 1 : 0);
     if (switched) ++r.switched_ticks;
-    // This frame started delay_all late; the next starts late if this one ends past its tick.
-    // The same with the solver rows taken out says whether a solver is to blame.
-    if (delay_all > 0.0) {
-      ++r.late_frames;
-      if (delay_fast <= 0.0) ++r.late_by_solver_frames;
-    }
-    r.largest_delay_us = std::max(r.largest_delay_us, delay_all);
-    delay_all = std::max(0.0, delay_all + total - loop::kTickUs);
-    delay_fast = std::max(0.0, delay_fast + fast - loop::kTickUs);
+    r.lateness.frame(total, fast);
     if (switched) {
-      delay_all_c = delay_fast_c = 0.0;
+      r.lateness_clean.restart();
     } else {
-      if (delay_all_c > 0.0) {
-        ++r.late_frames_clean;
-        if (delay_fast_c <= 0.0) ++r.late_by_solver_frames_clean;
-      }
-      r.largest_delay_clean_us = std::max(r.largest_delay_clean_us, delay_all_c);
-      delay_all_c = std::max(0.0, delay_all_c + total - loop::kTickUs);
-      delay_fast_c = std::max(0.0, delay_fast_c + fast - loop::kTickUs);
+      r.lateness_clean.frame(total, fast);
     }
 
     if (main_pass) {
@@ -2182,8 +2189,8 @@ int main(int argc, char** argv) {
     worst_clean_tick = std::max(worst_clean_tick, f.max_tick_clean_us);
   }
   const int fast_rows = static_cast<int>(std::count_if(kSchedule.begin(), kSchedule.end(), is_fast));
-  const std::uint64_t late_fast_tasks = rec->late_by_solver_frames * static_cast<std::uint64_t>(fast_rows);
-  const std::uint64_t late_fast_tasks_clean = rec->late_by_solver_frames_clean * static_cast<std::uint64_t>(fast_rows);
+  const std::uint64_t late_fast_tasks = rec->lateness.late_by_solver_frames * static_cast<std::uint64_t>(fast_rows);
+  const std::uint64_t late_fast_tasks_clean = rec->lateness_clean.late_by_solver_frames * static_cast<std::uint64_t>(fast_rows);
   const double target_us = 0.7 * loop::kTickUs;
   const bool emulated_times = plat.emulated;
   // Every pass's own figures, and its largest undisturbed tick as the other passes measured the
@@ -2198,8 +2205,8 @@ int main(int argc, char** argv) {
   for (const RunRecord* p : passes) {
     PassFigures f;
     f.disturbed = p->switched_ticks;
-    f.late_fast = p->late_by_solver_frames * static_cast<std::uint64_t>(fast_rows);
-    f.late_fast_clean = p->late_by_solver_frames_clean * static_cast<std::uint64_t>(fast_rows);
+    f.late_fast = p->lateness.late_by_solver_frames * static_cast<std::uint64_t>(fast_rows);
+    f.late_fast_clean = p->lateness_clean.late_by_solver_frames * static_cast<std::uint64_t>(fast_rows);
     for (std::size_t k = 0; k < p->tick_us.size(); ++k) {
       f.max_tick_us = std::max(f.max_tick_us, p->tick_us[k]);
       if (!p->tick_switched[k] && p->tick_us[k] > f.max_tick_clean_us) {
@@ -2216,34 +2223,27 @@ int main(int argc, char** argv) {
   // tick one pass really measured), and the robot's timeline (late frames) over those ticks.
   struct FloorTicks {
     std::size_t ticks = 0, disturbed_in_every_pass = 0;
-    double max_tick_us = 0.0, largest_delay_us = 0.0;
-    std::uint64_t late_frames = 0, late_by_solver_frames = 0;
+    double max_tick_us = 0.0;
+    Lateness lateness;
   } floor_ticks;
   {
-    double delay_all = 0.0, delay_fast = 0.0;
     for (std::size_t k = 0; k < rec->tick_us.size(); ++k) {
-      if (rec->tick_first[k]) delay_all = delay_fast = 0.0;
+      if (rec->tick_first[k]) floor_ticks.lateness.restart();
       const RunRecord* best = nullptr;
       for (const RunRecord* p : passes) {
         if (!p->tick_switched[k] && (best == nullptr || p->tick_us[k] < best->tick_us[k])) best = p;
       }
       if (best == nullptr) {  // as in each pass's own timeline: a disturbed tick starts it anew
         ++floor_ticks.disturbed_in_every_pass;
-        delay_all = delay_fast = 0.0;
+        floor_ticks.lateness.restart();
         continue;
       }
       ++floor_ticks.ticks;
       floor_ticks.max_tick_us = std::max(floor_ticks.max_tick_us, best->tick_us[k]);
-      if (delay_all > 0.0) {
-        ++floor_ticks.late_frames;
-        if (delay_fast <= 0.0) ++floor_ticks.late_by_solver_frames;
-      }
-      floor_ticks.largest_delay_us = std::max(floor_ticks.largest_delay_us, delay_all);
-      delay_all = std::max(0.0, delay_all + best->tick_us[k] - loop::kTickUs);
-      delay_fast = std::max(0.0, delay_fast + best->tick_fast_us[k] - loop::kTickUs);
+      floor_ticks.lateness.frame(best->tick_us[k], best->tick_fast_us[k]);
     }
   }
-  const std::uint64_t late_fast_tasks_floor = floor_ticks.late_by_solver_frames * static_cast<std::uint64_t>(fast_rows);
+  const std::uint64_t late_fast_tasks_floor = floor_ticks.lateness.late_by_solver_frames * static_cast<std::uint64_t>(fast_rows);
   const MachineFit robot = cg.ran ? fit_on(frames, o.robot_ipus) : MachineFit{};
   // This host's own rate on the solver's iterations, for scale: stage 2's middle slice.
   const double host_ipus = s2.iteration_instructions > 0.0 && s2.sweep.median_iteration_us > 0.0
@@ -2409,12 +2409,12 @@ int main(int argc, char** argv) {
     }
     j << "},\n";
     j << "  \"late_fast_tasks\": " << late_fast_tasks << ",\n";
-    j << "  \"lateness\": {\"late_frames\": " << rec->late_frames << ", \"late_by_solver_frames\": "
-      << rec->late_by_solver_frames << ", \"fast_rows_per_frame\": " << fast_rows << ", \"largest_delay_us\": "
-      << num(rec->largest_delay_us) << ", \"fast_task_overruns\": " << rec->fast_overruns
+    j << "  \"lateness\": {\"late_frames\": " << rec->lateness.late_frames << ", \"late_by_solver_frames\": "
+      << rec->lateness.late_by_solver_frames << ", \"fast_rows_per_frame\": " << fast_rows << ", \"largest_delay_us\": "
+      << num(rec->lateness.largest_delay_us) << ", \"fast_task_overruns\": " << rec->fast_overruns
       << ", \"late_fast_tasks_clean\": " << late_fast_tasks_clean << ", \"late_frames_clean\": "
-      << rec->late_frames_clean << ", \"late_by_solver_frames_clean\": " << rec->late_by_solver_frames_clean
-      << ", \"largest_delay_clean_us\": " << num(rec->largest_delay_clean_us) << ", \"fast_task_overruns_clean\": "
+      << rec->lateness_clean.late_frames << ", \"late_by_solver_frames_clean\": " << rec->lateness_clean.late_by_solver_frames
+      << ", \"largest_delay_clean_us\": " << num(rec->lateness_clean.largest_delay_us) << ", \"fast_task_overruns_clean\": "
       << rec->fast_overruns_clean << "},\n";
     j << "  \"disturbed_ticks\": {\"any\": " << rec->switched_ticks << ", \"context_switch\": " << rec->cswitch_ticks
       << ", \"page_fault\": " << rec->fault_ticks << "},\n";
@@ -2432,9 +2432,9 @@ int main(int argc, char** argv) {
     j << "],\n";
     j << "  \"repeat_floor_ticks\": {\"ticks\": " << floor_ticks.ticks << ", \"disturbed_in_every_pass\": "
       << floor_ticks.disturbed_in_every_pass << ", \"max_tick_us\": " << num(floor_ticks.max_tick_us)
-      << ", \"late_frames\": " << floor_ticks.late_frames << ", \"late_by_solver_frames\": "
-      << floor_ticks.late_by_solver_frames << ", \"late_fast_tasks\": " << late_fast_tasks_floor
-      << ", \"largest_delay_us\": " << num(floor_ticks.largest_delay_us) << "},\n";
+      << ", \"late_frames\": " << floor_ticks.lateness.late_frames << ", \"late_by_solver_frames\": "
+      << floor_ticks.lateness.late_by_solver_frames << ", \"late_fast_tasks\": " << late_fast_tasks_floor
+      << ", \"largest_delay_us\": " << num(floor_ticks.lateness.largest_delay_us) << "},\n";
     j << "  \"targets\": {\"limit_us\": " << num(target_us, 0) << ", \"worst_frame_bound_us\": " << num(worst_bound)
       << ", \"worst_frame_bound_ok\": " << (worst_bound <= target_us ? "true" : "false")
       << ", \"worst_frame_bound_one_pass_us\": " << num(worst_bound_one_pass)
@@ -2577,14 +2577,14 @@ int main(int argc, char** argv) {
      << (s2.setup_within_schedule ? "yes" : "**no, exceeds the schedule's constant**") << (emulated_times ? " (emulated)" : "")
      << " |\n";
   md << "\nLateness: a robot's frame starts at its tick, or when the previous frame ends if that is later. Over the "
-        "run's ticks " << rec->late_frames << " frames would have started late (largest delay "
-     << num(rec->largest_delay_us, 1) << " us), " << rec->late_by_solver_frames << " of them only because of solver "
+        "run's ticks " << rec->lateness.late_frames << " frames would have started late (largest delay "
+     << num(rec->lateness.largest_delay_us, 1) << " us), " << rec->lateness.late_by_solver_frames << " of them only because of solver "
         "rows (the same timeline without the solver rows is on time): " << late_fast_tasks << " 1 kHz task starts ("
      << fast_rows << " per frame). In each frame the 1 kHz rows run before the solvers, so a solver can delay them only "
         "that way; runs of 1 kHz tasks above their own budgets: " << rec->fast_overruns << " (" << rec->fast_overruns_clean
      << " in ticks undisturbed). Over the ticks undisturbed alone (a tick with one starts the timeline "
-        "anew): " << rec->late_frames_clean << " late frames, " << rec->late_by_solver_frames_clean << " because of "
-        "solver rows (largest delay " << num(rec->largest_delay_clean_us, 1) << " us).\n";
+        "anew): " << rec->lateness_clean.late_frames << " late frames, " << rec->lateness_clean.late_by_solver_frames << " because of "
+        "solver rows (largest delay " << num(rec->lateness_clean.largest_delay_us, 1) << " us).\n";
 
   md << "\n## Tasks\n\n";
   md << "| task | budget us | samples | min | median | p99 | p99.9 | max | overruns | pWCET 1e-9 | stack B | instructions |\n";
@@ -2651,9 +2651,9 @@ int main(int argc, char** argv) {
   }
   md << "\nThe ticks' repeat floor (at every tick the least undisturbed time over the passes, a tick one pass really "
         "measured; " << floor_ticks.disturbed_in_every_pass << " ticks were disturbed in every pass): largest tick "
-     << num(floor_ticks.max_tick_us, 1) << " us; on its timeline " << floor_ticks.late_frames << " frames would start "
-        "late, " << floor_ticks.late_by_solver_frames << " of them because of solver rows (late_fast_tasks "
-     << late_fast_tasks_floor << ", largest delay " << num(floor_ticks.largest_delay_us, 1) << " us).\n";
+     << num(floor_ticks.max_tick_us, 1) << " us; on its timeline " << floor_ticks.lateness.late_frames << " frames would start "
+        "late, " << floor_ticks.lateness.late_by_solver_frames << " of them because of solver rows (late_fast_tasks "
+     << late_fast_tasks_floor << ", largest delay " << num(floor_ticks.lateness.largest_delay_us, 1) << " us).\n";
   md << "\n## Solvers\n\n";
   md << "Every " << kBurstPeriodTicks << " ticks one MPC period runs with the solvers on their cap path "
         "(`Firmware::force_solver_iteration_cap`): no convergence or divergence exit, and the centring keeps mu above "

@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <system_error>
 
 namespace locopush::app {
 
@@ -788,41 +789,44 @@ class CsvRow {
  public:
   /// v as "%.<digits>g", then a comma.
   void general(double v, int digits) {
-    end_ = std::to_chars(end_, limit(), v, std::chars_format::general, digits).ptr;
-    comma();
+    put(std::to_chars(end_, limit(), v, std::chars_format::general, digits));
   }
   /// v as "%.<digits>f", then a comma (for the time column: seconds, a few digits).
-  void fixed(double v, int digits) {
-    end_ = std::to_chars(end_, limit(), v, std::chars_format::fixed, digits).ptr;
-    comma();
-  }
-  void integer(long long v) {
-    end_ = std::to_chars(end_, limit(), v).ptr;
-    comma();
-  }
+  void fixed(double v, int digits) { put(std::to_chars(end_, limit(), v, std::chars_format::fixed, digits)); }
+  void integer(long long v) { put(std::to_chars(end_, limit(), v)); }
   void text(const char* t) {
     const std::size_t n = std::strlen(t);
     if (n < static_cast<std::size_t>(limit() - end_)) {
       std::memcpy(end_, t, n);
-      end_ += n;
+      put({end_ + n, std::errc{}});
+    } else {
+      put({end_, std::errc::value_too_large});
     }
-    comma();
   }
-  /// Replaces the last comma with the line's end and writes the row.
+  /// Replaces the last comma with the line's end and writes the row; false when the row did not
+  /// fit its buffer (a truncated row is not written) or the write failed.
   bool write(std::FILE* f) {
     if (end_ > buf_) end_[-1] = '\n';
     const std::size_t n = static_cast<std::size_t>(end_ - buf_);
+    const bool fits = !overflow_;
     end_ = buf_;
-    return std::fwrite(buf_, 1, n, f) == n;
+    overflow_ = false;
+    return fits && std::fwrite(buf_, 1, n, f) == n;
   }
 
  private:
-  char* limit() { return buf_ + sizeof(buf_) - 1; }
-  void comma() {
-    if (end_ < buf_ + sizeof(buf_)) *end_++ = ',';
+  char* limit() { return buf_ + sizeof(buf_) - 1; }  // one byte kept for the comma
+  void put(std::to_chars_result r) {
+    if (r.ec != std::errc{}) {
+      overflow_ = true;
+      return;
+    }
+    end_ = r.ptr;
+    *end_++ = ',';
   }
   char buf_[2048];
   char* end_ = buf_;
+  bool overflow_ = false;
 };
 
 }  // namespace
