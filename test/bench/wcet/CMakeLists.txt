@@ -33,6 +33,9 @@ target_compile_definitions(wcet_report PRIVATE
 set_target_properties(wcet_report PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 # The task libraries first: the report reads their call graphs and sizes.
 add_dependencies(wcet_report ${wcet_libraries})
+# Its own code is bookkeeping and statistics; the firmware it times is built in the task
+# libraries (explicit instantiations) at the project's level.
+locopush_host_tool(wcet_report)
 configure_file(plot_wcet.py ${CMAKE_BINARY_DIR}/bin/plot_wcet.py COPYONLY)
 
 locopush_add_test(NAME test_wcet_evt SOURCES test_evt.cpp LABELS unit)

@@ -27,6 +27,9 @@ endforeach()
 target_link_libraries(locopush_sweep PRIVATE locopush_sweep_core)
 # The sweep's planning and the process pool are not a hot path; its runs are locopush_sim's.
 locopush_host_tool(locopush_sweep_core locopush_sweep)
+# The scenarios and the programs drive the loop and write its files; the firmware and the plant
+# they run are the libraries', built at the project's level (S3 takes as long either way).
+locopush_host_tool(locopush_scenarios locopush_sim locopush_compare)
 foreach(script plot_run.py plot_compare.py animate_run.py plot_sweep.py)
   configure_file(${script} ${CMAKE_BINARY_DIR}/bin/${script} COPYONLY)
 endforeach()
