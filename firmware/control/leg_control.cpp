@@ -103,8 +103,11 @@ LegControlStatus LegController::compute(const LegControlInput& in, hal::MotorCom
     const Leg l = static_cast<Leg>(leg);
     const Vector3d q = leg_q(in.joints, leg);
     const Vector3d dq = leg_dq(in.joints, leg);
-    const Matrix3d J = model::foot_jacobian(l, q);
-    const Vector3d foot_body = model::foot_position_body(l, q);
+    // One evaluation of the leg's kinematics serves the foot's position, its velocity and both
+    // torque maps (tau = J^T f) below.
+    const model::FootKinematics kin = model::foot_kinematics(l, q);
+    const Matrix3d& J = kin.jacobian;
+    const Vector3d& foot_body = kin.position_body_m;
     const Vector3d foot_vel_body = J * dq;
     const Vector3d foot_world = in.position_m + R * foot_body;
     debug_[leg].foot_world_m = foot_world;
@@ -116,7 +119,7 @@ LegControlStatus LegController::compute(const LegControlInput& in, hal::MotorCom
     double kd = params_.stance_joint_kd;
 
     if (ph.stance) {
-      tau = model::stance_torque_from_grf(l, q, Rt * in.grf_world_N[leg]);
+      tau = J.transpose() * (-(Rt * in.grf_world_N[leg]));  // model::stance_torque_from_grf
       debug_[leg].foot_des_world_m = foot_world;
       was_stance_[leg] = true;
     } else {
@@ -142,7 +145,7 @@ LegControlStatus LegController::compute(const LegControlInput& in, hal::MotorCom
       const Vector3d v_des_b = Rt * (v_des_w - in.velocity_mps) - omega_body.cross(p_des_b);
       const Vector3d f = params_.swing_kp_Npm.cwiseProduct(p_des_b - foot_body) +
                          params_.swing_kd_Nspm.cwiseProduct(v_des_b - foot_vel_body);
-      tau = model::joint_torque_from_foot_force(l, q, f);
+      tau = J.transpose() * f;  // model::joint_torque_from_foot_force
 
       Vector3d q_ik = q;
       if (model::inverse_kinematics(l, p_des_b, q_ik) == model::IkStatus::Ok) {

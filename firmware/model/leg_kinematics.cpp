@@ -45,6 +45,48 @@ LegPlanePoint leg_plane_foot(double q_thigh_rad, double q_calf_rad) {
 /// Signed abduction offset: the thigh joint sits this far along the rotated y axis [m].
 double abduction_offset_m(Leg leg) { return side_sign(leg) * a1::kAbductionOffset_m; }
 
+/// The foot in the hip frame: the leg-plane point (x, abduction offset, z) rotated about x by
+/// the hip angle, with the pieces the Jacobian reuses (one set of sines and cosines for both).
+struct FootPointHip {
+  LegPlanePoint plane;
+  double c0, s0;  ///< cos, sin of the hip angle
+  Vector3d position_m;
+};
+
+FootPointHip foot_point_hip(Leg leg, const Vector3d& q_rad) {
+  FootPointHip f;
+  f.plane = leg_plane_foot(q_rad(1), q_rad(2));
+  const double abd_m = abduction_offset_m(leg);
+  f.c0 = std::cos(q_rad(0));
+  f.s0 = std::sin(q_rad(0));
+  f.position_m = {f.plane.x_m, f.c0 * abd_m - f.s0 * f.plane.z_m, f.s0 * abd_m + f.c0 * f.plane.z_m};
+  return f;
+}
+
+Matrix3d jacobian_at(const FootPointHip& f, const Vector3d& q_rad) {
+  const double knee_rad = q_rad(1) + q_rad(2);
+  const double c = f.c0;
+  const double s = f.s0;
+  const double y_m = f.position_m.y();  // foot in the hip frame
+  const double z_m = f.position_m.z();
+
+  // Leg-plane derivatives: d(x, z)/d(thigh) = (z, -x); d(x, z)/d(calf) = lc (-cos, sin)(knee).
+  const double dx_dthigh = f.plane.z_m;
+  const double dz_dthigh = -f.plane.x_m;
+  const double dx_dcalf = -kCalf_m * std::cos(knee_rad);
+  const double dz_dcalf = kCalf_m * std::sin(knee_rad);
+
+  Matrix3d jacobian;
+  // clang-format off
+  // Hip: rotation about x moves the foot along x_axis × p = (0, -z, y).
+  // Thigh, calf: leg-plane motion, with the plane's z axis rotated to (0, -s, c).
+  jacobian << 0.0, dx_dthigh, dx_dcalf,
+              -z_m, -s * dz_dthigh, -s * dz_dcalf,
+              y_m, c * dz_dthigh, c * dz_dcalf;
+  // clang-format on
+  return jacobian;
+}
+
 double clamp_angle(double q_rad, JointLimits limits) {
   if (std::isnan(q_rad)) q_rad = 0.0;
   return std::clamp(q_rad, limits.min_rad, limits.max_rad);
@@ -83,12 +125,7 @@ Vector3d hip_position_body(Leg leg) {
 }
 
 Vector3d foot_position_hip(Leg leg, const Vector3d& q_rad) {
-  // The leg-plane point (x, abduction offset, z) rotated about x by the hip angle.
-  const LegPlanePoint foot = leg_plane_foot(q_rad(1), q_rad(2));
-  const double abd_m = abduction_offset_m(leg);
-  const double c = std::cos(q_rad(0));
-  const double s = std::sin(q_rad(0));
-  return {foot.x_m, c * abd_m - s * foot.z_m, s * abd_m + c * foot.z_m};
+  return foot_point_hip(leg, q_rad).position_m;
 }
 
 Vector3d foot_position_body(Leg leg, const Vector3d& q_rad) {
@@ -96,29 +133,12 @@ Vector3d foot_position_body(Leg leg, const Vector3d& q_rad) {
 }
 
 Matrix3d foot_jacobian(Leg leg, const Vector3d& q_rad) {
-  const LegPlanePoint foot = leg_plane_foot(q_rad(1), q_rad(2));
-  const double knee_rad = q_rad(1) + q_rad(2);
-  const double abd_m = abduction_offset_m(leg);
-  const double c = std::cos(q_rad(0));
-  const double s = std::sin(q_rad(0));
-  const double y_m = c * abd_m - s * foot.z_m;  // foot in the hip frame
-  const double z_m = s * abd_m + c * foot.z_m;
+  return jacobian_at(foot_point_hip(leg, q_rad), q_rad);
+}
 
-  // Leg-plane derivatives: d(x, z)/d(thigh) = (z, -x); d(x, z)/d(calf) = lc (-cos, sin)(knee).
-  const double dx_dthigh = foot.z_m;
-  const double dz_dthigh = -foot.x_m;
-  const double dx_dcalf = -kCalf_m * std::cos(knee_rad);
-  const double dz_dcalf = kCalf_m * std::sin(knee_rad);
-
-  Matrix3d jacobian;
-  // clang-format off
-  // Hip: rotation about x moves the foot along x_axis × p = (0, -z, y).
-  // Thigh, calf: leg-plane motion, with the plane's z axis rotated to (0, -s, c).
-  jacobian << 0.0, dx_dthigh, dx_dcalf,
-              -z_m, -s * dz_dthigh, -s * dz_dcalf,
-              y_m, c * dz_dthigh, c * dz_dcalf;
-  // clang-format on
-  return jacobian;
+FootKinematics foot_kinematics(Leg leg, const Vector3d& q_rad) {
+  const FootPointHip f = foot_point_hip(leg, q_rad);
+  return {hip_position_body(leg) + f.position_m, jacobian_at(f, q_rad)};
 }
 
 LegLinks leg_links(Leg leg, const Vector3d& q_rad) {

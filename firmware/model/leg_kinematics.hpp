@@ -66,6 +66,14 @@ Eigen::Vector3d foot_position_body(Leg leg, const Eigen::Vector3d& q_rad);
 /// for a unit rate of joint j.
 Eigen::Matrix3d foot_jacobian(Leg leg, const Eigen::Vector3d& q_rad);
 
+/// The foot's position in the body frame and its Jacobian, from one evaluation of the joints'
+/// sines and cosines: the same values as foot_position_body() and foot_jacobian().
+struct FootKinematics {
+  Eigen::Vector3d position_body_m;
+  Eigen::Matrix3d jacobian;
+};
+FootKinematics foot_kinematics(Leg leg, const Eigen::Vector3d& q_rad);
+
 /// tau = J^T f_foot [N·m], f_foot the force the foot applies to the environment, body frame [N].
 Eigen::Vector3d joint_torque_from_foot_force(Leg leg, const Eigen::Vector3d& q_rad,
                                              const Eigen::Vector3d& f_foot_N);

@@ -391,6 +391,24 @@ TEST(LegJacobian, IsTheSameInTheHipAndBodyFrames) {
   }
 }
 
+TEST(LegJacobian, FootKinematicsGivesExactlyThePositionAndJacobianOfTheSeparateCalls) {
+  // The controller takes both from one evaluation; the log of a run must not change for it.
+  // Exact equality: the combined call must do the same arithmetic, not merely close arithmetic.
+  RandomPoses random(7u);
+  for (const Leg leg : kAllLegs) {
+    for (int n = 0; n < 500; ++n) {
+      const Vector3d q = random.next();
+      const FootKinematics kin = foot_kinematics(leg, q);
+      const Vector3d p = foot_position_body(leg, q);
+      const Matrix3d J = foot_jacobian(leg, q);
+      for (int i = 0; i < 3; ++i) {
+        CHECK_TEXT(kin.position_body_m(i) == p(i), describe(leg, q).asCharString());
+        for (int j = 0; j < 3; ++j) CHECK_TEXT(kin.jacobian(i, j) == J(i, j), describe(leg, q).asCharString());
+      }
+    }
+  }
+}
+
 // ---- Torque map ----------------------------------------------------------------------------
 
 TEST_GROUP(LegTorqueMap){};
