@@ -119,7 +119,7 @@ LegControlStatus LegController::compute(const LegControlInput& in, hal::MotorCom
     double kd = params_.stance_joint_kd;
 
     if (ph.stance) {
-      tau = J.transpose() * (-(Rt * in.grf_world_N[leg]));  // model::stance_torque_from_grf
+      tau = model::stance_torque_from_grf(J, Rt * in.grf_world_N[leg]);
       debug_[leg].foot_des_world_m = foot_world;
       was_stance_[leg] = true;
     } else {
@@ -145,7 +145,7 @@ LegControlStatus LegController::compute(const LegControlInput& in, hal::MotorCom
       const Vector3d v_des_b = Rt * (v_des_w - in.velocity_mps) - omega_body.cross(p_des_b);
       const Vector3d f = params_.swing_kp_Npm.cwiseProduct(p_des_b - foot_body) +
                          params_.swing_kd_Nspm.cwiseProduct(v_des_b - foot_vel_body);
-      tau = J.transpose() * f;  // model::joint_torque_from_foot_force
+      tau = model::joint_torque_from_foot_force(J, f);
 
       Vector3d q_ik = q;
       if (model::inverse_kinematics(l, p_des_b, q_ik) == model::IkStatus::Ok) {

@@ -34,12 +34,15 @@ constexpr double kThighCentre_rad = 0.5 * (a1::kThighLimits.min_rad + a1::kThigh
 struct LegPlanePoint {
   double x_m;
   double z_m;
+  double sin_knee, cos_knee;  ///< of the calf's direction, which the Jacobian reuses
 };
 
 LegPlanePoint leg_plane_foot(double q_thigh_rad, double q_calf_rad) {
   const double knee_rad = q_thigh_rad + q_calf_rad;  // calf direction relative to straight down
-  return {-kThigh_m * std::sin(q_thigh_rad) - kCalf_m * std::sin(knee_rad),
-          -kThigh_m * std::cos(q_thigh_rad) - kCalf_m * std::cos(knee_rad)};
+  const double s12 = std::sin(knee_rad);
+  const double c12 = std::cos(knee_rad);
+  return {-kThigh_m * std::sin(q_thigh_rad) - kCalf_m * s12, -kThigh_m * std::cos(q_thigh_rad) - kCalf_m * c12,
+          s12, c12};
 }
 
 /// Signed abduction offset: the thigh joint sits this far along the rotated y axis [m].
@@ -63,8 +66,7 @@ FootPointHip foot_point_hip(Leg leg, const Vector3d& q_rad) {
   return f;
 }
 
-Matrix3d jacobian_at(const FootPointHip& f, const Vector3d& q_rad) {
-  const double knee_rad = q_rad(1) + q_rad(2);
+Matrix3d jacobian_at(const FootPointHip& f) {
   const double c = f.c0;
   const double s = f.s0;
   const double y_m = f.position_m.y();  // foot in the hip frame
@@ -73,8 +75,8 @@ Matrix3d jacobian_at(const FootPointHip& f, const Vector3d& q_rad) {
   // Leg-plane derivatives: d(x, z)/d(thigh) = (z, -x); d(x, z)/d(calf) = lc (-cos, sin)(knee).
   const double dx_dthigh = f.plane.z_m;
   const double dz_dthigh = -f.plane.x_m;
-  const double dx_dcalf = -kCalf_m * std::cos(knee_rad);
-  const double dz_dcalf = kCalf_m * std::sin(knee_rad);
+  const double dx_dcalf = -kCalf_m * f.plane.cos_knee;
+  const double dz_dcalf = kCalf_m * f.plane.sin_knee;
 
   Matrix3d jacobian;
   // clang-format off
@@ -133,12 +135,12 @@ Vector3d foot_position_body(Leg leg, const Vector3d& q_rad) {
 }
 
 Matrix3d foot_jacobian(Leg leg, const Vector3d& q_rad) {
-  return jacobian_at(foot_point_hip(leg, q_rad), q_rad);
+  return jacobian_at(foot_point_hip(leg, q_rad));
 }
 
 FootKinematics foot_kinematics(Leg leg, const Vector3d& q_rad) {
   const FootPointHip f = foot_point_hip(leg, q_rad);
-  return {hip_position_body(leg) + f.position_m, jacobian_at(f, q_rad)};
+  return {hip_position_body(leg) + f.position_m, jacobian_at(f)};
 }
 
 LegLinks leg_links(Leg leg, const Vector3d& q_rad) {
@@ -238,12 +240,20 @@ LegMotion leg_motion(Leg leg, const LegLinks& L, const Vector3d& dq_radps) {
   return m;
 }
 
+Vector3d joint_torque_from_foot_force(const Matrix3d& jacobian, const Vector3d& f_foot_N) {
+  return jacobian.transpose() * f_foot_N;
+}
+
 Vector3d joint_torque_from_foot_force(Leg leg, const Vector3d& q_rad, const Vector3d& f_foot_N) {
-  return foot_jacobian(leg, q_rad).transpose() * f_foot_N;
+  return joint_torque_from_foot_force(foot_jacobian(leg, q_rad), f_foot_N);
+}
+
+Vector3d stance_torque_from_grf(const Matrix3d& jacobian, const Vector3d& f_grf_N) {
+  return joint_torque_from_foot_force(jacobian, -f_grf_N);
 }
 
 Vector3d stance_torque_from_grf(Leg leg, const Vector3d& q_rad, const Vector3d& f_grf_N) {
-  return joint_torque_from_foot_force(leg, q_rad, -f_grf_N);
+  return stance_torque_from_grf(foot_jacobian(leg, q_rad), f_grf_N);
 }
 
 IkStatus inverse_kinematics(Leg leg, const Vector3d& p_foot_body_m, Vector3d& q_rad) {

@@ -83,6 +83,10 @@ Eigen::Vector3d joint_torque_from_foot_force(Leg leg, const Eigen::Vector3d& q_r
 Eigen::Vector3d stance_torque_from_grf(Leg leg, const Eigen::Vector3d& q_rad,
                                        const Eigen::Vector3d& f_grf_N);
 
+/// The same two maps with the leg's Jacobian already at hand (foot_kinematics()).
+Eigen::Vector3d joint_torque_from_foot_force(const Eigen::Matrix3d& jacobian, const Eigen::Vector3d& f_foot_N);
+Eigen::Vector3d stance_torque_from_grf(const Eigen::Matrix3d& jacobian, const Eigen::Vector3d& f_grf_N);
+
 /// A leg's links (hip, thigh, calf, foot) at joint angles q, relative to its hip joint, body frame.
 struct LegLinks {
   static constexpr int kLinks = 4;

@@ -246,20 +246,19 @@ std::vector<Row> rows() {
   }
   r.push_back({"joint limit", "FR calf's encoder reads 1.5 rad off (sim bus)", nullptr,
                [](sim::ClosedLoop& l) { l.bus().set_position_offset(2, -1.5); }, {"fault joint_limit"}});
+  // Both overrun rows: five overruns within five ticks hold.
+  const auto overruns_hold_at_five = [](sim::ClosedLoopConfig& c) {
+    c.firmware.supervisor.overrun_limit = 5;
+    c.firmware.supervisor.overrun_window_ticks = 5;
+  };
   r.push_back({"repeated overruns", "every motor-bus read takes 200 us of real time (budget 60 us)",
-               [](sim::ClosedLoopConfig& c) {
-                 c.firmware.supervisor.overrun_limit = 5;
-                 c.firmware.supervisor.overrun_window_ticks = 5;
-               },
-               [](sim::ClosedLoop& l) { l.bus().set_receive_delay_us(200); }, {"fault overruns"}});
+               overruns_hold_at_five, [](sim::ClosedLoop& l) { l.bus().set_receive_delay_us(200); },
+               {"fault overruns"}});
   // The same after the safety row: write_motors runs after it, so its overruns reach the
   // supervisor in the next tick's safety row.
   r.push_back({"overruns after the safety row", "every command write takes 200 us of real time (budget 60 us)",
-               [](sim::ClosedLoopConfig& c) {
-                 c.firmware.supervisor.overrun_limit = 5;
-                 c.firmware.supervisor.overrun_window_ticks = 5;
-               },
-               [](sim::ClosedLoop& l) { l.bus().set_send_delay_us(200); }, {"fault overruns"}});
+               overruns_hold_at_five, [](sim::ClosedLoop& l) { l.bus().set_send_delay_us(200); },
+               {"fault overruns"}});
   return r;
 }
 
