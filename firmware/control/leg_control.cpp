@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include <Eigen/Geometry>
-#include <Eigen/LU>
 
 #include "firmware/model/leg_kinematics.hpp"
 
@@ -153,7 +152,7 @@ LegControlStatus LegController::compute(const LegControlInput& in, hal::MotorCom
       } else {
         status = LegControlStatus::IkClamped;
       }
-      if (std::fabs(J.determinant()) > kMinJacobianDet) dq_cmd = J.lu().solve(v_des_b);
+      model::joint_rates_from_foot_velocity(J, v_des_b, kMinJacobianDet, dq_cmd);  // else dq_cmd stays
       kd = params_.swing_joint_kd;
     }
 

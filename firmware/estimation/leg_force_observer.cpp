@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include <Eigen/LU>
-
 #include "firmware/model/leg_kinematics.hpp"
 
 namespace locopush::estimation {
@@ -80,11 +78,7 @@ bool LegForceObserver::update(const hal::MotorStates& joints, const Eigen::Vecto
     integral_[leg] += (drive + residual_[leg]) * dt_s;
     residual_[leg] = params_.gain_per_s * (p - p0_[leg] - integral_[leg]);
     const Eigen::Matrix3d J = model::foot_jacobian(l, q);
-    if (std::fabs(J.determinant()) > 1e-6) {
-      force_[leg] = J.transpose().partialPivLu().solve(residual_[leg]);
-    } else {
-      force_[leg].setZero();
-    }
+    if (!model::foot_force_from_joint_torque(J, residual_[leg], 1e-6, force_[leg])) force_[leg].setZero();
   }
   started_ = true;
   return true;

@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include <Eigen/Geometry>
-#include <Eigen/LU>
 
 #include "firmware/model/leg_kinematics.hpp"
 
@@ -121,12 +120,13 @@ Eigen::Vector2d push_force_on_box(const hal::MotorStates& joints, const control:
     const Eigen::Vector3d q(j[0].q, j[1].q, j[2].q);
     const Eigen::Vector3d tau(j[0].tau, j[1].tau, j[2].tau);
     const Eigen::Matrix3d J = model::foot_jacobian(static_cast<model::Leg>(leg), q);
-    if (!(std::fabs(J.determinant()) > 1e-6)) {
+    // tau = J^T f_foot with f_foot the force the foot exerts on the ground = -grf.
+    Eigen::Vector3d f_foot;
+    if (!model::foot_force_from_joint_torque(J, tau, 1e-6, f_foot)) {
       valid = false;
       continue;
     }
-    // tau = J^T f_foot with f_foot the force the foot exerts on the ground = -grf.
-    grf_body -= J.transpose().partialPivLu().solve(tau);
+    grf_body -= f_foot;
   }
   const Eigen::Vector3d f = robot.R_world_body * grf_body - robot_mass_kg * robot.accel_world_mps2;
   if (!valid || !std::isfinite(f.x()) || !std::isfinite(f.y())) {

@@ -256,6 +256,50 @@ Vector3d stance_torque_from_grf(Leg leg, const Vector3d& q_rad, const Vector3d& 
   return stance_torque_from_grf(foot_jacobian(leg, q_rad), f_grf_N);
 }
 
+namespace {
+
+/// The cofactors of J (C(i, j) = (-1)^(i+j) times the minor of J(i, j)) and det J, expanded
+/// along the first column as Eigen's determinant() is: J^-1 = C^T / det, J^-T = C / det.
+struct Adjugate {
+  Matrix3d cofactor;
+  double det;
+};
+
+Adjugate adjugate(const Matrix3d& J) {
+  Adjugate a;
+  Matrix3d& C = a.cofactor;
+  C(0, 0) = J(1, 1) * J(2, 2) - J(2, 1) * J(1, 2);
+  C(1, 0) = J(2, 1) * J(0, 2) - J(0, 1) * J(2, 2);
+  C(2, 0) = J(0, 1) * J(1, 2) - J(1, 1) * J(0, 2);
+  C(0, 1) = J(2, 0) * J(1, 2) - J(1, 0) * J(2, 2);
+  C(1, 1) = J(0, 0) * J(2, 2) - J(2, 0) * J(0, 2);
+  C(2, 1) = J(1, 0) * J(0, 2) - J(0, 0) * J(1, 2);
+  C(0, 2) = J(1, 0) * J(2, 1) - J(2, 0) * J(1, 1);
+  C(1, 2) = J(2, 0) * J(0, 1) - J(0, 0) * J(2, 1);
+  C(2, 2) = J(0, 0) * J(1, 1) - J(1, 0) * J(0, 1);
+  a.det = J(0, 0) * C(0, 0) + J(1, 0) * C(1, 0) + J(2, 0) * C(2, 0);
+  return a;
+}
+
+}  // namespace
+
+bool foot_force_from_joint_torque(const Matrix3d& jacobian, const Vector3d& tau_Nm, double min_abs_det,
+                                  Vector3d& f_foot_N) {
+  const Adjugate a = adjugate(jacobian);
+  // isgreater: false for a NaN, without the invalid-operation flag a plain > would raise.
+  if (!std::isgreater(std::fabs(a.det), min_abs_det)) return false;
+  f_foot_N = (a.cofactor * tau_Nm) / a.det;
+  return true;
+}
+
+bool joint_rates_from_foot_velocity(const Matrix3d& jacobian, const Vector3d& v_foot_mps, double min_abs_det,
+                                    Vector3d& dq_radps) {
+  const Adjugate a = adjugate(jacobian);
+  if (!std::isgreater(std::fabs(a.det), min_abs_det)) return false;
+  dq_radps = (a.cofactor.transpose() * v_foot_mps) / a.det;
+  return true;
+}
+
 IkStatus inverse_kinematics(Leg leg, const Vector3d& p_foot_body_m, Vector3d& q_rad) {
   if (!all_finite(p_foot_body_m)) return IkStatus::NonFiniteInput;
   const Vector3d p = p_foot_body_m - hip_position_body(leg);  // hip frame

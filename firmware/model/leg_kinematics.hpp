@@ -87,6 +87,17 @@ Eigen::Vector3d stance_torque_from_grf(Leg leg, const Eigen::Vector3d& q_rad,
 Eigen::Vector3d joint_torque_from_foot_force(const Eigen::Matrix3d& jacobian, const Eigen::Vector3d& f_foot_N);
 Eigen::Vector3d stance_torque_from_grf(const Eigen::Matrix3d& jacobian, const Eigen::Vector3d& f_grf_N);
 
+/// The inverse maps, by the adjugate of the 3 x 3 Jacobian (a closed form: no pivoting, no
+/// loop), for a Jacobian whose determinant's magnitude exceeds min_abs_det [m^3]. They return
+/// false and leave the result untouched otherwise (a leg at or near a singular pose, or a NaN
+/// in the Jacobian).
+///   foot_force_from_joint_torque:    J^T f_foot = tau  for f_foot [N]
+///   joint_rates_from_foot_velocity:  J dq = v_foot     for dq [rad/s]
+bool foot_force_from_joint_torque(const Eigen::Matrix3d& jacobian, const Eigen::Vector3d& tau_Nm,
+                                  double min_abs_det, Eigen::Vector3d& f_foot_N);
+bool joint_rates_from_foot_velocity(const Eigen::Matrix3d& jacobian, const Eigen::Vector3d& v_foot_mps,
+                                    double min_abs_det, Eigen::Vector3d& dq_radps);
+
 /// A leg's links (hip, thigh, calf, foot) at joint angles q, relative to its hip joint, body frame.
 struct LegLinks {
   static constexpr int kLinks = 4;

@@ -10,6 +10,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 
 #include "alloc_counter.hpp"
 #include "firmware/model/a1_params.hpp"
@@ -445,6 +446,56 @@ TEST(LegTorqueMap, StanceTorqueIsTheFootForceMapWithTheReactionReversed) {
     check_near(joint_torque_from_foot_force(leg, q, -f_grf), stance_torque_from_grf(leg, q, f_grf),
                1e-15, describe(leg, q));
   }
+}
+
+TEST(LegTorqueMap, TheInverseMapsUndoTheForwardMapsAtRandomPosesOfEveryLeg) {
+  // f -> tau = J^T f -> f again, and dq -> v = J dq -> dq again. The error of a 3 x 3 solve is
+  // about its condition number times the rounding of its inputs; cond(J) stays below 1e4 on
+  // these poses (checked below), so 1e-9 relative is a margin of about 1e3.
+  RandomPoses random(41u);
+  std::mt19937 rng(43u);
+  std::uniform_real_distribution<double> component(-60.0, 60.0);
+  int solved = 0;
+  for (const Leg leg : kAllLegs) {
+    for (int n = 0; n < 500; ++n) {
+      const Vector3d q = random.next();
+      const Matrix3d J = foot_jacobian(leg, q);
+      const Eigen::JacobiSVD<Matrix3d> svd(J);
+      const double cond = svd.singularValues()(0) / svd.singularValues()(2);
+      if (!(std::fabs(J.determinant()) > 1e-6) || cond > 1e4) continue;  // near the stretched leg
+      const Vector3d f(component(rng), component(rng), component(rng));
+      Vector3d f_back(NAN, NAN, NAN);
+      CHECK_TRUE(foot_force_from_joint_torque(J, joint_torque_from_foot_force(J, f), 1e-6, f_back));
+      CHECK_TEXT((f_back - f).norm() <= 1e-9 * f.norm(), describe(leg, q).asCharString());
+      const Vector3d dq = f / 10.0;  // rad/s
+      Vector3d dq_back(NAN, NAN, NAN);
+      CHECK_TRUE(joint_rates_from_foot_velocity(J, J * dq, 1e-6, dq_back));
+      CHECK_TEXT((dq_back - dq).norm() <= 1e-9 * dq.norm(), describe(leg, q).asCharString());
+      ++solved;
+    }
+  }
+  CHECK_TRUE(solved > 1500);  // most admissible poses are far from singular
+}
+
+TEST(LegTorqueMap, TheInverseMapsRefuseASingularOrNonFiniteJacobianAndLeaveTheResult) {
+  // The stretched leg (knee at zero) has its thigh and calf columns parallel: det J = 0.
+  const Matrix3d stretched = foot_jacobian(Leg::FL, Vector3d(0.1, 0.3, 0.0));
+  DOUBLES_EQUAL(0.0, stretched.determinant(), 1e-15);
+  Matrix3d nan_jacobian = foot_jacobian(Leg::FL, Vector3d(0.1, 0.8, -1.5));
+  nan_jacobian(1, 2) = NAN;
+  // A Jacobian whose determinant sits between the two thresholds: refused by the larger one.
+  const Matrix3d scaled = 0.01 * foot_jacobian(Leg::RR, Vector3d(0.0, 0.8, -1.5));  // det ~ 1e-8
+  const Vector3d b(1.0, 2.0, 3.0);
+  const Matrix3d* refused[] = {&stretched, &nan_jacobian, &scaled};
+  for (const Matrix3d* J : refused) {
+    Vector3d out(7.0, 8.0, 9.0);
+    CHECK_FALSE(foot_force_from_joint_torque(*J, b, 1e-6, out));
+    CHECK_FALSE(joint_rates_from_foot_velocity(*J, b, 1e-6, out));
+    CHECK_TRUE(out == Vector3d(7.0, 8.0, 9.0));
+  }
+  Vector3d out;
+  CHECK_TRUE(foot_force_from_joint_torque(scaled, b, 1e-12, out));
+  CHECK_TRUE((scaled.transpose() * out - b).norm() < 1e-9);
 }
 
 // ---- Symmetry ------------------------------------------------------------------------------
