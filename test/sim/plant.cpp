@@ -231,6 +231,7 @@ void Plant::set_trunk_state(const TrunkState& s) {
     L.slip_velocity_w.setZero();
     L.dq.setZero();
     foot_kinematics_body(config_.legs, leg, L.q, L.foot_b, L.jacobian);
+    L.jacobian_inverse_valid = false;
     L.foot_w = trunk_.position_w + R * L.foot_b;
   }
   update_reports();
@@ -325,9 +326,17 @@ double Plant::held_normal_force(int leg, const Eigen::Matrix3d& R) const {
   Eigen::Vector3d tau;
   for (int j = 0; j < kLegJoints; ++j) tau(j) = motor_torque(kLegJoints * leg + j, L.q(j), L.dq_held(j));
   Eigen::Matrix3d jt_inv;
+  return jacobian_inverse_t(L, jt_inv) ? -(R * (jt_inv * tau)).z() : 0.0;
+}
+
+bool Plant::jacobian_inverse_t(const LegState& L, Eigen::Matrix3d& jt_inv) const {
+  if (L.jacobian_inverse_valid) {
+    jt_inv = L.jacobian_inverse_t;
+    return true;
+  }
   bool invertible = false;
   L.jacobian.transpose().computeInverseWithCheck(jt_inv, invertible, kSingularJacobianDet_m3);
-  return invertible ? -(R * (jt_inv * tau)).z() : 0.0;
+  return invertible;
 }
 
 // A stance leg is massless and quasi-static: the motor torques tau balance the ground force,
@@ -370,8 +379,7 @@ void Plant::leg_forces(int leg, const Eigen::Matrix3d& R, Eigen::Vector3d& force
     kd_active[j] = saturated ? 0.0 : std::max(0.0, commands_.joint[k].kd);
   }
   Eigen::Matrix3d jt_inv;
-  bool invertible = false;
-  L.jacobian.transpose().computeInverseWithCheck(jt_inv, invertible, kSingularJacobianDet_m3);
+  const bool invertible = jacobian_inverse_t(L, jt_inv);
   Eigen::Vector3d push_w = Eigen::Vector3d::Zero();  // G in the world frame
   if (invertible) push_w = R * (jt_inv * L.tau);
   const double normal = -push_w.z();  // the ground's normal reaction on the robot
@@ -533,6 +541,8 @@ bool Plant::pin_leg_kinematics(int leg, const Eigen::Matrix3d& R) {
   L.dq = L.dq_held + j_inv * (R.transpose() * L.slip_velocity_w);
   L.foot_b = foot_b;
   L.jacobian = J;
+  L.jacobian_inverse_t = j_inv.transpose();
+  L.jacobian_inverse_valid = true;
   return true;
 }
 
@@ -550,6 +560,7 @@ void Plant::update_leg_kinematics(const Eigen::Matrix3d& R) {
         L.dq.setZero();
         L.slip_velocity_w.setZero();
         foot_kinematics_body(config_.legs, leg, L.q, L.foot_b, L.jacobian);
+        L.jacobian_inverse_valid = false;
         L.foot_w = trunk_.position_w + R * L.foot_b;
         foot.out_of_reach = true;
         ++foot.liftoffs;
@@ -557,6 +568,7 @@ void Plant::update_leg_kinematics(const Eigen::Matrix3d& R) {
       continue;
     }
     foot_kinematics_body(config_.legs, leg, L.q, L.foot_b, L.jacobian);
+    L.jacobian_inverse_valid = false;
     L.foot_w = trunk_.position_w + R * L.foot_b;
     const Eigen::Vector3d foot_vel_w =
         trunk_.velocity_w + R * (trunk_.omega_b.cross(L.foot_b) + L.jacobian * L.dq);

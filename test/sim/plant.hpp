@@ -303,11 +303,18 @@ class Plant final : public PlantInterface {
     Eigen::Vector3d dq_held{0.0, 0.0, 0.0};  ///< stance: rates were the foot held still
     Eigen::Vector3d tau{0.0, 0.0, 0.0};
     Eigen::Matrix3d jacobian = Eigen::Matrix3d::Identity();
+    /// J^-T, when jacobian_inverse_valid: pin_leg_kinematics computes it with J, and the
+    /// stance leg's force balance of the next step (leg_forces) uses it.
+    Eigen::Matrix3d jacobian_inverse_t = Eigen::Matrix3d::Identity();
+    bool jacobian_inverse_valid = true;
   };
 
   double motor_torque(int joint, double q, double dq) const;
   void count_saturation(double tau);
   double held_normal_force(int leg, const Eigen::Matrix3d& R) const;
+  /// J^-T of the leg's present Jacobian (kept from pin_leg_kinematics, or computed); false when
+  /// J is singular.
+  bool jacobian_inverse_t(const LegState& L, Eigen::Matrix3d& jt_inv) const;
   void leg_forces(int leg, const Eigen::Matrix3d& R, Eigen::Vector3d& force_w,
                   Eigen::Vector3d& torque_b);
   void head_contact(const Eigen::Matrix3d& R, Eigen::Vector3d& force_w,
