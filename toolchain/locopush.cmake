@@ -29,10 +29,11 @@ endfunction()
 
 # locopush_host_tool(<targets...>)
 # Host programs and test-only libraries whose own code is not what anything measures (report
-# writers, sweeps, scanners, the test-only dense solver structure): -O1 in Release builds, as
-# the tests' own sources are. Not for anything whose speed is measured or matters: the
-# firmware, solvers, plant and closed loop stay at the preset's level, and so do locopush_sim,
-# locopush_compare, the real-time dry run, wcet_report, mpc_bench and loop_bench. (An inline function
+# writers, sweeps, scanners, the test-only dense solver structure, and the programs that only
+# drive the libraries: locopush_sim, locopush_compare, the scenarios, wcet_report): -O1 in
+# Release builds, as the tests' own sources are. Not for anything whose speed is measured or
+# matters: the firmware, solvers, plant and closed loop are libraries and stay at the preset's
+# level, and so do the real-time dry run, mpc_bench and loop_bench. (An inline function
 # that a program and a library both use is kept once by the linker, possibly the program's
 # copy: at -O1, the library's calls of it would run -O1 code.)
 function(locopush_host_tool)
