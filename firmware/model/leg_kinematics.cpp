@@ -259,7 +259,7 @@ Vector3d stance_torque_from_grf(Leg leg, const Vector3d& q_rad, const Vector3d& 
 namespace {
 
 /// The cofactors of J (C(i, j) = (-1)^(i+j) times the minor of J(i, j)) and det J, expanded
-/// along the first column as Eigen's determinant() is: J^-1 = C^T / det, J^-T = C / det.
+/// along the first column: J^-1 = C^T / det, J^-T = C / det.
 struct Adjugate {
   Matrix3d cofactor;
   double det;

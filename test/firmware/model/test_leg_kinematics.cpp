@@ -450,8 +450,8 @@ TEST(LegTorqueMap, StanceTorqueIsTheFootForceMapWithTheReactionReversed) {
 
 TEST(LegTorqueMap, TheInverseMapsUndoTheForwardMapsAtRandomPosesOfEveryLeg) {
   // f -> tau = J^T f -> f again, and dq -> v = J dq -> dq again. The error of a 3 x 3 solve is
-  // about its condition number times the rounding of its inputs; cond(J) stays below 1e4 on
-  // these poses (checked below), so 1e-9 relative is a margin of about 1e3.
+  // about its condition number times the rounding of its inputs; poses with cond(J) above 1e4
+  // (near the stretched leg) are left out, so 1e-9 relative is a margin of about 1e3.
   RandomPoses random(41u);
   std::mt19937 rng(43u);
   std::uniform_real_distribution<double> component(-60.0, 60.0);
