@@ -294,38 +294,38 @@ def problem_struct(st):
 
 
 def finite_checks(st):
-    c = ["    if (!core::all_finite(p.x0)) return false;"]
-    def each(name, count, varies=True):
-        if varies:
-            c.append("    for (int k = 0; k < %s; ++k) {" % count)
-            c.append("      if (!core::all_finite(p.%s[k])) return false;" % name)
-            c.append("    }")
+    """valid_data(): every value finite, and A_k, B_k zero outside a declared pattern. Each
+    member is one pass over its values, an array of matrices included."""
+    c = []
+    def each(name):
+        c.append("    if (!core::all_finite(p.%s)) return false;" % name)
+    each("x0")
+    for name, sparse in (("A", st.A_rows is not None), ("B", st.B_rows is not None)):
+        if sparse:
+            c.append("    if (!core::finite_in_pattern(p.%s, k%sOutside)) return false;" % (name, name))
         else:
-            c.append("    if (!core::all_finite(p.%s)) return false;" % name)
-    each("A", "N", st.varies["A"])
-    each("B", "N", st.varies["B"])
-    each("c", "N", st.varies["c"])
-    each("Q", "N + 1")
-    each("R", "N", st.varies["R"])
+            each(name)
+    for name in ("c", "Q", "R"):
+        each(name)
     if st.S == "dense":
-        each("S", "N", st.varies["S"])
-    each("q", "N + 1")
-    each("r", "N")
+        each("S")
+    each("q")
+    each("r")
     if st.nc > 0:
         if st.C == "dense":
-            each("C", "N", st.varies["C"])
+            each("C")
         if st.D == "pattern":
             size = "N * kDNonzeros" if st.varies["D"] else "kDNonzeros"
             c.append("    if (!core::all_finite(&%s, %s)) return false;"
                      % ("p.D[0][0]" if st.varies["D"] else "p.D[0]", size))
         elif st.D == "dense":
-            each("D", "N", st.varies["D"])
+            each("D")
         c.append("    if (!core::all_finite(&p.lb[0][0], N * nc)) return false;")
         c.append("    if (!core::all_finite(&p.ub[0][0], N * nc)) return false;")
     c.append("    if (!core::all_finite(&p.lbu[0][0], N * nu)) return false;")
     c.append("    if (!core::all_finite(&p.ubu[0][0], N * nu)) return false;")
     if st.ncN > 0:
-        c.append("    if (!core::all_finite(p.C_N)) return false;")
+        each("C_N")
         c.append("    if (!core::all_finite(p.lb_N, nc_N)) return false;")
         c.append("    if (!core::all_finite(p.ub_N, nc_N)) return false;")
     c.append("    return true;")
@@ -614,7 +614,7 @@ def kernels_dynamics(st):
     out.append("  static constexpr bool kSparseB = %s;  ///< B_k has a declared pattern"
                % ("true" if sparse_b else "false"))
     # Masks in column-major order (Eigen's storage), one column per line: all bits but the
-    # sign where the pattern declares a zero, none inside it. setup() ANDs them with the
+    # sign where the pattern declares a zero, none inside it. valid_data() ANDs them with the
     # data's bits: anything left is a nonzero outside the pattern, which is BadInput.
     outside = "0x7FFFFFFFFFFFFFFFu"
     a_mask = [[outside if (sparse_a and c not in st.A_rows[r]) else "0u" for r in range(st.nx)]
@@ -885,7 +885,7 @@ def render(st, template_dir):
         "sides": side_arrays("", st.sides),
         "sides_N": side_arrays("N", st.sidesN),
         "accessors": accessors(st),
-        "finite_checks": finite_checks(st),
+        "valid_data_checks": finite_checks(st),
         "kernels_cost": kernels_cost(st),
         "kernels_dynamics": kernels_dynamics(st),
         "kernel_rows": kernel_rows(st),

@@ -165,7 +165,6 @@ class CondensedIpm : public IpmDriver<CondensedIpm<St>, St> {
 
 template <class St>
 QpStatus CondensedIpm<St>::setup(const Problem& p) {
-  if (!dynamics_follow_pattern<St>(p)) return QpStatus::BadInput;
   for (int k = 0; k < N; ++k) {
     for (int i = 0; i < NU; ++i) {
       const double lo = St::input_lower(p, k, i);

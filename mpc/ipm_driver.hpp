@@ -141,7 +141,7 @@ bool IpmDriver<Derived, St>::begin(const Problem& p, const QpOptions& options) {
   evaluated_ = false;
   it_ = 0;
   result_ = QpResult{};
-  if (!St::all_finite(p) || !std::isfinite(options.shift_steps)) {
+  if (!St::valid_data(p) || !std::isfinite(options.shift_steps)) {
     warm_valid_ = false;
     result_.status = QpStatus::BadInput;
     return false;

@@ -203,8 +203,6 @@ class RiccatiIpm : public IpmDriver<RiccatiIpm<St>, St> {
 
 template <class St>
 QpStatus RiccatiIpm<St>::setup(const Problem& p) {
-  // A nonzero where the spec declares A_k or B_k zero breaks the structure the products use.
-  if (!dynamics_follow_pattern<St>(p)) return QpStatus::BadInput;
   // Contradictory bounds first: they make the problem infeasible whatever the structure.
   for (int k = 0; k <= N; ++k) {
     const int rows = k < N ? kExtRows : NCN;

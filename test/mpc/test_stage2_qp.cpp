@@ -13,6 +13,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <utility>
 #include <vector>
 
 using locopush::mpc::NewContacts;
@@ -181,6 +182,50 @@ TEST(Stage2Qp, RejectsNanOrInfInEveryDataFieldBeforeAnyArithmetic) {
     }
   }
   // And a good problem still solves in the same workspace afterwards.
+  *problem = good;
+  CHECK_TRUE(solve().status == QpStatus::Solved);
+}
+
+TEST(Stage2Qp, RejectsANanInAnyStepOfEveryPerStepField) {
+  // The check passes over each field's steps as one array: a NaN in any step's first or last
+  // entry, the terminal step's included, is found.
+  load(stage2_problem(4));
+  const s2::Problem good = *problem;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  using Entry = std::function<double&(s2::Problem&, int k, bool last)>;
+  const std::vector<std::pair<Entry, int>> fields = {
+      {[](s2::Problem& p, int k, bool last) -> double& { return last ? p.A[k](11, 11) : p.A[k](0, 0); }, s2::N},
+      {[](s2::Problem& p, int k, bool last) -> double& { return last ? p.B[k](11, 11) : p.B[k](0, 0); }, s2::N},
+      {[](s2::Problem& p, int k, bool last) -> double& { return p.c[k](last ? 11 : 0); }, s2::N},
+      {[](s2::Problem& p, int k, bool last) -> double& { return p.Q[k](last ? 11 : 0); }, s2::N + 1},
+      {[](s2::Problem& p, int k, bool last) -> double& { return p.R[k](last ? 11 : 0); }, s2::N},
+      {[](s2::Problem& p, int k, bool last) -> double& { return p.q[k](last ? 11 : 0); }, s2::N + 1},
+      {[](s2::Problem& p, int k, bool last) -> double& { return p.r[k](last ? 11 : 0); }, s2::N},
+  };
+  int rejected = 0;
+  for (const auto& [field, steps] : fields) {
+    for (int k = 0; k < steps; ++k) {
+      for (bool last : {false, true}) {
+        *problem = good;
+        field(*problem, k, last) = nan;
+        const QpResult r = solve();
+        CHECK_TRUE(r.status == QpStatus::BadInput);
+        LONGS_EQUAL(0, r.iterations);
+        ++rejected;
+      }
+    }
+  }
+  LONGS_EQUAL(2 * (5 * s2::N + 2 * (s2::N + 1)), rejected);
+  // A nonzero outside the declared pattern, at every step: A's height from roll, B's
+  // vertical speed from an x force.
+  for (int k = 0; k < s2::N; ++k) {
+    *problem = good;
+    problem->A[k](5, 0) = 1e-3;
+    CHECK_TRUE(solve().status == QpStatus::BadInput);
+    *problem = good;
+    problem->B[k](11, 0) = -1e-3;
+    CHECK_TRUE(solve().status == QpStatus::BadInput);
+  }
   *problem = good;
   CHECK_TRUE(solve().status == QpStatus::Solved);
 }
