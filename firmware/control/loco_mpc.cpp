@@ -69,6 +69,36 @@ bool input_finite(const LocoMpcInput<N>& in) {
   return true;
 }
 
+// The friction rows' entries of D_k, per foot i: rows 4i .. 4i + 3 ("fx - mu fz <= 0",
+// "fx + mu fz >= 0", the same for fy), each with its tangential force and fz, in the order
+// of kFrictionValues. Their positions in Problem::D come from the generated d_index, a
+// search over the declared pattern, so they are looked up once, at compile time.
+struct FrictionEntries {
+  int at[kNumLegs][8];
+};
+
+template <class Qp>
+constexpr FrictionEntries friction_entries() {
+  FrictionEntries e{};
+  for (int i = 0; i < kNumLegs; ++i) {
+    const int row = 4 * i;
+    const int fx = 3 * i, fy = 3 * i + 1, fz = 3 * i + 2;
+    const int rows[8] = {row, row, row + 1, row + 1, row + 2, row + 2, row + 3, row + 3};
+    const int cols[8] = {fx, fz, fx, fz, fy, fz, fy, fz};
+    for (int n = 0; n < 8; ++n) e.at[i][n] = Qp::d_index(rows[n], cols[n]);
+  }
+  return e;
+}
+
+constexpr bool all_declared(const FrictionEntries& e) {
+  for (int i = 0; i < kNumLegs; ++i) {
+    for (int n = 0; n < 8; ++n) {
+      if (e.at[i][n] < 0) return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 Vector3d trunk_reference_position(const BoxPlanarState& box, double d_m, double box_depth_m,
@@ -95,6 +125,9 @@ void LocoMpc<Qp>::build(const Input& in, Output& out) {
   const double g = params_.gravity_mps2;
   const double mu = params_.mu_foot;
   const Matrix3d I_body = robot_.inertia_diag_kgm2.asDiagonal();
+  static constexpr FrictionEntries kFriction = friction_entries<Qp>();
+  static_assert(all_declared(kFriction), "the friction rows' entries are in D's declared pattern");
+  const double friction_values[8] = {1.0, -mu, 1.0, mu, 1.0, -mu, 1.0, mu};
 
   p.x0 << in.x0.rpy_rad, in.x0.position_m, in.x0.omega_world_radps, in.x0.velocity_mps;
 
@@ -168,14 +201,7 @@ void LocoMpc<Qp>::build(const Input& in, Output& out) {
         p.ubu[k][3 * i + j] = 0.0;
       }
       // Friction rows (row order per foot: fx - mu fz <= 0, fx + mu fz >= 0, same for fy).
-      p.D[k][Qp::d_index(4 * i + 0, 3 * i + 0)] = 1.0;
-      p.D[k][Qp::d_index(4 * i + 0, 3 * i + 2)] = -mu;
-      p.D[k][Qp::d_index(4 * i + 1, 3 * i + 0)] = 1.0;
-      p.D[k][Qp::d_index(4 * i + 1, 3 * i + 2)] = mu;
-      p.D[k][Qp::d_index(4 * i + 2, 3 * i + 1)] = 1.0;
-      p.D[k][Qp::d_index(4 * i + 2, 3 * i + 2)] = -mu;
-      p.D[k][Qp::d_index(4 * i + 3, 3 * i + 1)] = 1.0;
-      p.D[k][Qp::d_index(4 * i + 3, 3 * i + 2)] = mu;
+      for (int n = 0; n < 8; ++n) p.D[k][kFriction.at[i][n]] = friction_values[n];
       for (int row = 4 * i; row < 4 * i + 4; ++row) {
         const bool upper = (row % 2) == 0;
         p.lb[k][row] = upper ? -mpc::kNoBound : 0.0;
