@@ -1,5 +1,6 @@
 #include "test/sim/closed_loop.hpp"
 
+#include <cstring>
 #include <exception>
 
 #include "firmware/loop/fp_env.hpp"
@@ -54,12 +55,22 @@ void ClosedLoop::tick() {
     firmware_->tick();
   }
 
+  // A tick counts once when the commands sent or the ones the firmware holds are out of the
+  // A1's ranges. The held ones are checked only where their bits differ from those sent
+  // (in most ticks they are the same).
+  bool invalid = false;
   hal::MotorCommands commands;
-  if (bus_.latest_commands(commands)) {
-    if (!hal::commands_are_valid(commands, limits_)) ++invalid_command_ticks_;
+  const bool sent = bus_.latest_commands(commands);
+  if (sent) {
+    invalid = !hal::commands_are_valid(commands, limits_);
     plant_->set_motor_commands(commands);
   }
-  if (!hal::commands_are_valid(firmware_->commands(), limits_)) ++invalid_command_ticks_;
+  const hal::MotorCommands& held = firmware_->commands();
+  static_assert(sizeof(hal::MotorCommands) == sizeof(double) * 5 * hal::kNumJoints, "no padding");
+  if (!invalid && !(sent && std::memcmp(&held, &commands, sizeof held) == 0)) {
+    invalid = !hal::commands_are_valid(held, limits_);
+  }
+  if (invalid) ++invalid_command_ticks_;
   clock_.set(t + static_cast<TimeUs>(loop::kTickUs));
 }
 

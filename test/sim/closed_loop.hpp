@@ -49,6 +49,7 @@ class ClosedLoop {
 
   /// Every command set the firmware sent was finite and within the A1's ranges.
   bool all_commands_valid() const { return invalid_command_ticks_ == 0; }
+  /// Ticks in which a command set sent, or the one the firmware held, was not.
   std::uint32_t invalid_command_ticks() const { return invalid_command_ticks_; }
 
  private:
