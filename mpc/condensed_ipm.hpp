@@ -109,6 +109,7 @@ class CondensedIpm : public IpmDriver<CondensedIpm<St>, St> {
   void start_cold(const Problem& p);
   void start_warm(const Problem& p, double shift, bool pattern_changed, const bool (&was_free)[N][NU],
                   bool (&newly_free)[N][NU]);
+  static constexpr bool kMeasuresAfterStep = false;  ///< evaluate() after every step
   Measures evaluate(const Problem& p);
   bool factorise(const Problem& p);
   void direction(const Problem& p, Rhs mode, double sigma_mu);

@@ -10,6 +10,8 @@
 //   void prepare(p)                            work once per solve before the start (condensing)
 //   void start_cold(p), start_warm(p, shift, pattern_changed, was_free, newly_free)
 //   Measures evaluate(p)                       residuals of the current iterate
+//   Measures measures_after_step(alpha, last)  the measures after take_step, carried from
+//                                               the last ones, where kMeasuresAfterStep says so
 //   bool factorise(p)                          false: a pivot failed (NumericalFailure)
 //   void direction(p, Rhs, sigma_mu)           a Newton direction from the factors
 //   double max_step(fraction), mu_after(alpha), void take_step(p, alpha)
@@ -64,6 +66,19 @@ class IpmDriver {
   /// breaks down (a pivot or a certificate ending the solve early); every iteration does the
   /// same work as a normal one, predictor and corrector included. Solves end IterationCap
   /// (or PrimalInfeasible, when the certificate at the cap holds).
+  /// For tests of the residuals carried through a step (kMeasuresAfterStep): those the solve
+  /// in progress holds for its iterate, and whether they were carried; and the same
+  /// evaluated. Evaluating replaces what was carried, so a test evaluates on a copy.
+  struct HeldResiduals {
+    QpResiduals residuals;
+    bool carried = false;
+  };
+  HeldResiduals held_residuals() const { return {{meas_.stationarity, meas_.primal, meas_.mu}, carried_}; }
+  QpResiduals evaluate_residuals(const Problem& p) {
+    const Measures m = self().evaluate(p);
+    return {m.stationarity, m.primal, m.mu};
+  }
+
   void set_cap_path(bool on) { cap_path_ = on; }
   bool cap_path() const { return cap_path_; }
   static constexpr double kCapPathMuFloor = 1e-6;
@@ -72,6 +87,9 @@ class IpmDriver {
   /// there, restarts cold.
   static constexpr double kWarmRestartProgress = 0.1;
   static constexpr int kWarmRestartHalfway = St::kWarmRestartIterations / 2;
+  /// After a step whose scaled stationarity and primal residual both come within this factor
+  /// of their tolerances, the residuals are evaluated, not carried (kMeasuresAfterStep).
+  static constexpr double kExactWithin = 4.0;
 
  protected:
   enum class Rhs : std::uint8_t { Affine, Corrector };
@@ -104,6 +122,10 @@ class IpmDriver {
   bool cap_path_ = false;
   bool warm_started_ = false;  ///< the solve in progress started warm and has not restarted
   bool warm_valid_ = false;    ///< the iterate held is a solution to warm-start from
+  bool stepped_ = false;       ///< the iterate is the last one's plus a step of alpha_
+  bool exact_next_ = false;    ///< the next measures come from evaluate()
+  bool carried_ = false;       ///< meas_ was carried through the last step
+  double alpha_ = 0.0;
 
   /// The warm start's inputs `u` (the previous solution, shifted): a fixed or newly free
   /// input takes its cold value, every other one is clipped into its bounds.
@@ -188,6 +210,8 @@ bool IpmDriver<Derived, St>::begin(const Problem& p, const QpOptions& options) {
   cap_ = options.max_iterations;
   if (cap_ > St::kMaxIterations) cap_ = St::kMaxIterations;
   if (cap_ < 0) cap_ = 0;
+  stepped_ = false;
+  exact_next_ = false;
   mu_start_ = -1.0;  // set by the first evaluation
   mu_halfway_ = -1.0;  // set by the evaluation after kWarmRestartHalfway iterations
   in_progress_ = true;
@@ -214,28 +238,52 @@ bool IpmDriver<Derived, St>::iterate(const Problem& p, int max_steps) {
   for (;;) {  // bounded: each pass takes a step, at most max_steps of them, and it_ <= cap_
     if (!evaluated_) {
       profile_phase(Phase::Residuals);
-      meas_ = self().evaluate(p);
+      // After a step the residuals are the last ones scaled (docs/solver.md, "Residuals
+      // after a step"). That is cheaper than evaluating them where the solve goes on anyway:
+      // when the scaled stationarity or primal residual stays above kExactWithin times its
+      // tolerance (the last evaluation's), and the multipliers do not diverge. Everything
+      // else, every end of a solve included, is decided, and reported, on an evaluation.
+      QpResiduals& tol = result_.tolerances;
+      bool by_step = false;
+      if constexpr (Derived::kMeasuresAfterStep) {
+        if (stepped_ && !exact_next_ && !cap_path_ && it_ < cap_) {  // the cap path: plain iterations
+          const double keep = 1.0 - alpha_;
+          by_step = keep * meas_.stationarity > kExactWithin * tol.stationarity ||
+                    keep * meas_.primal > kExactWithin * tol.primal;
+          if (by_step) meas_ = self().measures_after_step(alpha_, meas_);
+        }
+      }
+      if (!by_step) meas_ = self().evaluate(p);
+      carried_ = by_step;
+      exact_next_ = false;
       evaluated_ = true;
       if (mu_start_ < 0.0) mu_start_ = meas_.mu;
       if (it_ == kWarmRestartHalfway && mu_halfway_ < 0.0) mu_halfway_ = meas_.mu;
-      // Converged: stationarity relative to the size of the gradients, primal residuals
-      // relative to the size of the iterate, and a duality gap (n mu) relative to the cost.
-      QpResiduals& tol = result_.tolerances;
-      tol.stationarity = St::kTolStationarity * (1.0 + meas_.gradient_scale);
-      tol.primal = St::kTolPrimal * (1.0 + meas_.primal_scale);
-      tol.complementarity = St::kTolGap * (1.0 + std::fabs(meas_.objective)) / (n_active_ > 0 ? n_active_ : 1);
-      if (!cap_path_) {
-        if (meas_.stationarity <= tol.stationarity && meas_.primal <= tol.primal && meas_.mu <= tol.complementarity) {
-          return finish(p, QpStatus::Solved);
+      const bool diverging = meas_.dual_max > St::kDualDivergence * (1.0 + meas_.gradient_scale);
+      if (by_step) {
+        if (diverging) {
+          exact_next_ = true;  // once: the next pass evaluates
+          evaluated_ = false;
+          continue;
         }
-        if (meas_.dual_max > St::kDualDivergence * (1.0 + meas_.gradient_scale) &&
-            self().infeasibility_certificate(p, meas_)) {
-          return finish(p, QpStatus::PrimalInfeasible);
+      } else {
+        // Converged: stationarity relative to the size of the gradients, primal residuals
+        // relative to the size of the iterate, and a duality gap (n mu) relative to the cost.
+        tol.stationarity = St::kTolStationarity * (1.0 + meas_.gradient_scale);
+        tol.primal = St::kTolPrimal * (1.0 + meas_.primal_scale);
+        tol.complementarity = St::kTolGap * (1.0 + std::fabs(meas_.objective)) / (n_active_ > 0 ? n_active_ : 1);
+        if (!cap_path_) {
+          if (meas_.stationarity <= tol.stationarity && meas_.primal <= tol.primal && meas_.mu <= tol.complementarity) {
+            return finish(p, QpStatus::Solved);
+          }
+          if (diverging && self().infeasibility_certificate(p, meas_)) {
+            return finish(p, QpStatus::PrimalInfeasible);
+          }
         }
-      }
-      if (it_ >= cap_) {
-        return finish(p, self().infeasibility_certificate(p, meas_) ? QpStatus::PrimalInfeasible
-                                                                    : QpStatus::IterationCap);
+        if (it_ >= cap_) {
+          return finish(p, self().infeasibility_certificate(p, meas_) ? QpStatus::PrimalInfeasible
+                                                                      : QpStatus::IterationCap);
+        }
       }
       // A warm start can stall: a step's input jumps between its two bounds on every
       // iteration, both multipliers large, and the mean complementarity stays put while the
@@ -249,6 +297,7 @@ bool IpmDriver<Derived, St>::iterate(const Problem& p, int max_steps) {
            (mu_halfway_ >= 0.0 && meas_.mu > kWarmRestartProgress * mu_halfway_))) {
         warm_started_ = false;
         self().start_cold(p);
+        stepped_ = false;
         evaluated_ = false;
         continue;  // at most once per solve: warm_started_ stays false until the next begin()
       }
@@ -277,6 +326,8 @@ bool IpmDriver<Derived, St>::iterate(const Problem& p, int max_steps) {
     if (tau > 0.999999) tau = 0.999999;
     const double alpha = n_active_ > 0 ? self().max_step(tau) : 1.0;
     self().take_step(p, alpha);
+    stepped_ = true;
+    alpha_ = alpha;
     ++it_;
     ++steps;
     evaluated_ = false;

@@ -98,6 +98,12 @@ class RiccatiIpm : public IpmDriver<RiccatiIpm<St>, St> {
   void start_warm(const Problem& p, double shift, bool pattern_changed,
                   const bool (&was_free)[N][NU], bool (&newly_free)[N][NU]);
   Measures evaluate(const Problem& p);
+  /// The measures after take_step(p, alpha) without evaluating the residuals again: they are
+  /// linear in the iterate and the Newton step zeroes their linearisation, so each becomes
+  /// (1 - alpha) times itself (docs/solver.md, "Residuals after a step"). `last` holds the
+  /// measures before the step.
+  static constexpr bool kMeasuresAfterStep = true;
+  Measures measures_after_step(double alpha, const Measures& last);
   bool factorise(const Problem& p);
   void direction(const Problem& p, Rhs mode, double sigma_mu) {
     build_rhs(p, mode, sigma_mu);
@@ -486,6 +492,43 @@ typename RiccatiIpm<St>::Measures RiccatiIpm<St>::evaluate(const Problem& p) {
     }
   }
   m.gradient_scale = max_of(m.gradient_scale, m.ray_stationarity);
+  m.mu = n_active_ > 0 ? sz / n_active_ : 0.0;
+  return m;
+}
+
+// After take_step(p, alpha) every residual evaluate() forms is (1 - alpha) times the one
+// before, in exact arithmetic: the dynamics, the stationarity in x and u, and the slack rows
+// are linear in (x, u, lam, s, z), every variable moves by alpha times its direction, and
+// the direction zeroes their linearisation (the complementarity, the one nonlinear residual,
+// is not among them). So the residual vectors the next right-hand side reads are scaled, and
+// so are their norms (rounding is monotone, so the largest scaled entry is the scaled
+// largest one). The mean complementarity and the largest multiplier are formed again; the
+// scales and the objective, which only set the tolerances, are the last evaluation's. The
+// driver evaluates again wherever these measures come near an end of the solve.
+template <class St>
+typename RiccatiIpm<St>::Measures RiccatiIpm<St>::measures_after_step(double alpha, const Measures& last) {
+  const double keep = 1.0 - alpha;
+  Measures m = last;
+  m.stationarity = keep * last.stationarity;
+  m.primal = keep * last.primal;
+  m.dual_max = 0.0;
+  double sz = 0.0;
+  for (int k = 0; k <= N; ++k) {
+    for (int n = 0; n < active_count(k); ++n) {
+      Side& sd = side(k, active_side(k, n));
+      sd.rs *= keep;
+      m.dual_max = max_of(m.dual_max, sd.z);
+      sz += sd.s * sd.z;
+    }
+    if (k >= 1) {
+      rx_[k] *= keep;
+      m.dual_max = max_of(m.dual_max, lam_[k].template lpNorm<Eigen::Infinity>());
+    }
+    if (k < N) {
+      ru_[k] *= keep;
+      rdyn_[k] *= keep;
+    }
+  }
   m.mu = n_active_ > 0 ? sz / n_active_ : 0.0;
   return m;
 }

@@ -6,6 +6,9 @@
 
 #include <CppUTest/TestHarness.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <memory>
 
 using locopush::mpc::QpOptions;
@@ -31,6 +34,37 @@ TEST(GeneralQp, MatchesTheReferenceOnAThousandRandomDenseProblems) {
   STRCMP_EQUAL("", c.first_failure.c_str());
   CHECK_TRUE(c.passed());
   CHECK_TRUE(c.reference_solved >= c.problems * 99 / 100);
+}
+
+TEST(GeneralQp, ResidualsCarriedThroughAStepAgreeWithTheEvaluatedOnes) {
+  // After a step the driver scales the last residuals by (1 - alpha) instead of evaluating
+  // them (docs/solver.md, "Residuals after a step"). On this structure every kind of linear
+  // residual is there (dense cross weights, state rows, terminal rows); a carried measure
+  // must agree with an evaluation of the same iterate.
+  int carried = 0;
+  double worst = 0.0;
+  for (int seed = 0; seed < 200; ++seed) {
+    load(t::random_general(40000 + static_cast<std::uint64_t>(seed)));
+    if (!ws->begin(*problem, QpOptions{})) continue;
+    double previous = 0.0;  // the largest residual before the step
+    for (int slice = 0; slice < g::Structure::kMaxIterations && !ws->iterate(*problem, 1); ++slice) {
+      const g::Workspace::HeldResiduals held = ws->held_residuals();
+      if (held.carried) {
+        ++carried;
+        auto copy = std::make_unique<g::Workspace>(*ws);
+        const locopush::mpc::QpResiduals ev = copy->evaluate_residuals(*problem);
+        const double scale = 1.0 + previous;
+        worst = std::max({worst, std::fabs(ev.stationarity - held.residuals.stationarity) / scale,
+                          std::fabs(ev.primal - held.residuals.primal) / scale});
+        DOUBLES_EQUAL(ev.stationarity, held.residuals.stationarity, 1e-9 * scale);
+        DOUBLES_EQUAL(ev.primal, held.residuals.primal, 1e-9 * scale);
+        DOUBLES_EQUAL(ev.complementarity, held.residuals.complementarity, 1e-12 * (1.0 + ev.complementarity));
+      }
+      previous = std::max(held.residuals.stationarity, held.residuals.primal);
+    }
+  }
+  std::printf("\n  %d carried measures, largest difference %.2e of the residual before the step\n", carried, worst);
+  CHECK_TRUE(carried >= 200);
 }
 
 TEST(GeneralQp, ReportsAnUnreachableTerminalStateAsPrimalInfeasible) {
