@@ -70,9 +70,9 @@ bool input_finite(const LocoMpcInput<N>& in) {
 }
 
 // The friction rows' entries of D_k, per foot i: rows 4i .. 4i + 3 ("fx - mu fz <= 0",
-// "fx + mu fz >= 0", the same for fy), each with its tangential force and fz, in the order
-// of kFrictionValues. Their positions in Problem::D come from the generated d_index, a
-// search over the declared pattern, so they are looked up once, at compile time.
+// "fx + mu fz >= 0", the same for fy), each with its tangential force and fz, in the order of
+// build()'s friction_values. Their positions in Problem::D come from the generated d_index,
+// a search over the declared pattern, so they are looked up once, at compile time.
 struct FrictionEntries {
   int at[kNumLegs][8];
 };
