@@ -34,8 +34,8 @@ inline std::uint64_t bits_of(const double* v) {
 
 /// True when every one of the n values is finite. Looks only at the bits, so it raises no
 /// floating-point flag. Eight independent accumulators: the loop vectorises to four packets
-/// an iteration, which halves the loop's own instructions per value (2.4 against 3.5 with
-/// one accumulator, callgrind on 1,440 values).
+/// an iteration, 2.5 instructions a value against 3.6 with one accumulator (callgrind on
+/// 1,440 values).
 inline bool all_finite(const double* v, int n) {
   constexpr int kLanes = 8;
   std::uint64_t bad[kLanes] = {};

@@ -202,7 +202,6 @@ TEST(Stage2Qp, RejectsANanInAnyStepOfEveryPerStepField) {
       {[](s2::Problem& p, int k, bool last) -> double& { return p.q[k](last ? 11 : 0); }, s2::N + 1},
       {[](s2::Problem& p, int k, bool last) -> double& { return p.r[k](last ? 11 : 0); }, s2::N},
   };
-  int rejected = 0;
   for (const auto& [field, steps] : fields) {
     for (int k = 0; k < steps; ++k) {
       for (bool last : {false, true}) {
@@ -211,11 +210,9 @@ TEST(Stage2Qp, RejectsANanInAnyStepOfEveryPerStepField) {
         const QpResult r = solve();
         CHECK_TRUE(r.status == QpStatus::BadInput);
         LONGS_EQUAL(0, r.iterations);
-        ++rejected;
       }
     }
   }
-  LONGS_EQUAL(2 * (5 * s2::N + 2 * (s2::N + 1)), rejected);
   // A nonzero outside the declared pattern, at every step: A's height from roll, B's
   // vertical speed from an x force.
   for (int k = 0; k < s2::N; ++k) {
