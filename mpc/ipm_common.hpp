@@ -34,8 +34,8 @@ inline std::uint64_t bits_of(const double* v) {
 
 /// True when every one of the n values is finite. Looks only at the bits, so it raises no
 /// floating-point flag. Eight independent accumulators: the loop vectorises to four packets
-/// an iteration, 2.5 instructions a value against 3.6 with one accumulator (callgrind on
-/// 1,440 values).
+/// an iteration, 2.4 instructions a value against 3.5 with one accumulator (callgrind on
+/// 1,440 values, less the test program's own instructions).
 inline bool all_finite(const double* v, int n) {
   constexpr int kLanes = 8;
   std::uint64_t bad[kLanes] = {};
@@ -67,7 +67,7 @@ bool all_finite(const M (&m)[Count]) {
 /// storage) has bits: the check of a declared pattern and of finiteness in one pass over the
 /// data. Looks only at the bits.
 inline bool finite_in_pattern(const double* v, const std::uint64_t* outside, int size, int count) {
-  // One accumulator each: this loop vectorises as it is (about 5 instructions a value, as
+  // One accumulator each: this loop vectorises as it is (5.1 instructions a value, as
   // many as the two checks in separate passes with unrolled ones), unrolled it does not.
   std::uint64_t bad = 0;
   std::uint64_t stray = 0;
