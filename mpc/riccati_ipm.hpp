@@ -63,6 +63,7 @@ class RiccatiIpm : public IpmDriver<RiccatiIpm<St>, St> {
   using MatXX = Eigen::Matrix<double, NX, NX>;
   using MatXU = Eigen::Matrix<double, NX, NU>;
   using MatUU = Eigen::Matrix<double, NU, NU, (NU == 1 ? Eigen::ColMajor : Eigen::RowMajor)>;
+  using MatUUc = Eigen::Matrix<double, NU, NU>;
 
   // solve(), begin() / iterate() (slices), result(), the cap path: IpmDriver's.
   const VecX& state(int k) const { return x_[k]; }  ///< x_k, k = 0..N
@@ -157,6 +158,10 @@ class RiccatiIpm : public IpmDriver<RiccatiIpm<St>, St> {
   void barrier_weights(int k, double* w) const;
 
   // Column i of B_k on its declared rows (every row for a dense B).
+  template <std::size_t... Is, class Dst>
+  static void p_times_b_column(const MatXX& P, const MatXU& B, int i, Dst& dst, std::index_sequence<Is...>);
+  template <int I, class Dst, std::size_t... Ns>
+  static void p_times_b_column_at(const MatXX& P, const MatXU& B, Dst& dst, std::index_sequence<Ns...>);
   static double b_col_dot(const MatXU& B, int i, const VecX& h);
   static void b_col_axpy(const MatXU& B, int i, double t, VecX& y);
   template <int M, std::size_t... As>
@@ -165,6 +170,12 @@ class RiccatiIpm : public IpmDriver<RiccatiIpm<St>, St> {
   template <int A, int M>
   static void solve_yt_column(Eigen::Matrix<double, NX, M>& Yt, const Eigen::Matrix<double, M, M>& L,
                               const double* inv_pivot);
+  template <int M, std::size_t... Bs>
+  static void solve_lower_columns(const MatUUc& L, VecU& v, std::index_sequence<Bs...>);
+  template <int M, std::size_t... As>
+  static bool cholesky(Eigen::Matrix<double, M, M>& R, double* inv_pivot, std::index_sequence<As...>);
+  template <int A, int M>
+  static bool cholesky_column(Eigen::Matrix<double, M, M>& R, double* inv_pivot);
 
   // ---- iterate (kept between solves for the warm start) ----
   VecX x_[N + 1];
@@ -192,7 +203,9 @@ class RiccatiIpm : public IpmDriver<RiccatiIpm<St>, St> {
 
   // ---- Riccati factors ----
   MatXU Yt_[N];  ///< (L^{-1} (S~' + B'PA))', first m_k columns
-  MatUU L_[N];  ///< Cholesky factor of R + B'PB, leading m_k x m_k block, its diagonal inverted
+  /// Cholesky factor of R + B'PB, leading m_k x m_k block, its diagonal inverted. Column-major:
+  /// both triangular solves of the back-substitution run down its columns.
+  MatUUc L_[N];
   VecX Pd_[N];  ///< P_{k+1} rdyn_k
   VecU v_[N];   ///< L^{-1} (r + B'h), first m_k entries
   MatXX P_[2];  ///< cost-to-go Hessians, rolling over two steps
@@ -615,11 +628,8 @@ bool RiccatiIpm<St>::factor_step(const Problem& p, int k, const MatXX& Pn, MatXX
     Eigen::Matrix<double, NX, M> PB;
     if constexpr (St::kSparseB) {
       for (int a = 0; a < M; ++a) {
-        const int i = free_[k][a];
-        PB.col(a).setZero();
-        for (int n = St::kBColStart[i]; n < St::kBColStart[i + 1]; ++n) {
-          PB.col(a) += Pn.col(St::kBRow[n]) * B(St::kBRow[n], i);
-        }
+        auto column = PB.col(a);
+        p_times_b_column(Pn, B, free_[k][a], column, std::make_index_sequence<NU>{});
       }
       for (int a = 0; a < M; ++a) {
         for (int b = 0; b <= a; ++b) Ruu(a, b) += b_col_dot(B, free_[k][a], PB.col(b));
@@ -642,21 +652,7 @@ bool RiccatiIpm<St>::factor_step(const Problem& p, int k, const MatXX& Pn, MatXX
     // The reciprocals of the pivots are kept: every later solve multiplies by them (a
     // division's latency sits on the recursion's critical path).
     double inv_pivot[M];
-    for (int a = 0; a < M; ++a) {
-      double d = Ruu(a, a);
-      const double pivot_floor = St::kPivotFloor * std::fabs(d);
-      for (int b = 0; b < a; ++b) d -= Ruu(a, b) * Ruu(a, b);
-      if (!(d > pivot_floor)) return false;
-      const double l = std::sqrt(d);
-      Ruu(a, a) = l;
-      const double inv = 1.0 / l;
-      inv_pivot[a] = inv;
-      for (int r = a + 1; r < M; ++r) {
-        double e = Ruu(r, a);
-        for (int b = 0; b < a; ++b) e -= Ruu(r, b) * Ruu(a, b);
-        Ruu(r, a) = e * inv;
-      }
-    }
+    if (!cholesky(Ruu, inv_pivot, std::make_index_sequence<M>{})) return false;
     // Yt = Rux' L^{-T}, column by column.
     solve_yt(Yt, Ruu, inv_pivot, std::make_index_sequence<M>{});
     if (need_p) sub_outer_lower(Yt, Pk);
@@ -673,6 +669,35 @@ bool RiccatiIpm<St>::factor_step(const Problem& p, int k, const MatXX& Pn, MatXX
 
 // ---- products with the declared patterns of A_k and B_k ----------------------------------------
 
+// dst = P B(:, i) on column i's declared rows. Dispatched on i at run time to a sum whose rows
+// are compile-time constants, so the column is formed in registers in one pass. The terms are
+// added in the order of the pattern, as the loop over it that this replaces did, which started
+// from zero: the sums are the same but for the sign of an all-zero entry.
+template <class St>
+template <std::size_t... Is, class Dst>
+EIGEN_ALWAYS_INLINE void RiccatiIpm<St>::p_times_b_column(const MatXX& P, const MatXU& B, int i,
+                                                          Dst& dst, std::index_sequence<Is...>) {
+  static_cast<void>(
+      ((i == static_cast<int>(Is)
+            ? (p_times_b_column_at<static_cast<int>(Is)>(
+                   P, B, dst, std::make_index_sequence<St::kBColStart[Is + 1] - St::kBColStart[Is]>{}),
+               true)
+            : false) ||
+       ...));
+}
+
+template <class St>
+template <int I, class Dst, std::size_t... Ns>
+EIGEN_ALWAYS_INLINE void RiccatiIpm<St>::p_times_b_column_at(const MatXX& P, const MatXU& B, Dst& dst,
+                                                             std::index_sequence<Ns...>) {
+  constexpr int kStart = St::kBColStart[I];
+  if constexpr (sizeof...(Ns) == 0) {
+    dst.setZero();
+  } else {
+    dst = (... + (P.col(St::kBRow[kStart + Ns]) * B(St::kBRow[kStart + Ns], I)));
+  }
+}
+
 // Dot products and updates with a column of B stay dense: a vectorised pass over its nx
 // entries costs less than visiting its declared rows one by one.
 template <class St>
@@ -683,6 +708,51 @@ EIGEN_ALWAYS_INLINE double RiccatiIpm<St>::b_col_dot(const MatXU& B, int i, cons
 template <class St>
 EIGEN_ALWAYS_INLINE void RiccatiIpm<St>::b_col_axpy(const MatXU& B, int i, double t, VecX& y) {
   y += t * B.col(i);
+}
+
+// Cholesky R = L L' in place on the lower triangle, column by column (left-looking): column A
+// is (R(A:, A) - sum over b < A of L(A:, b) L(A, b)) / L(A, A), with L(A, A) the square root
+// of its first entry. Each term is a fixed-size update of contiguous rows, so it runs in
+// vector registers, and the terms are taken off one at a time in the order of b, as the
+// entry-by-entry loop this replaces did (same operations, same rounding). The columns unroll
+// at compile time; the && fold stops at the first pivot that fails.
+template <class St>
+template <int M, std::size_t... As>
+EIGEN_ALWAYS_INLINE bool RiccatiIpm<St>::cholesky(Eigen::Matrix<double, M, M>& R, double* inv_pivot,
+                                                  std::index_sequence<As...>) {
+  return (cholesky_column<static_cast<int>(As), M>(R, inv_pivot) && ...);
+}
+
+template <class St>
+template <int A, int M>
+EIGEN_ALWAYS_INLINE bool RiccatiIpm<St>::cholesky_column(Eigen::Matrix<double, M, M>& R,
+                                                         double* inv_pivot) {
+  const double pivot_floor = St::kPivotFloor * std::fabs(R(A, A));
+  for (int b = 0; b < A; ++b) R.col(A).template tail<M - A>() -= R.col(b).template tail<M - A>() * R(A, b);
+  const double d = R(A, A);
+  if (!(d > pivot_floor)) return false;
+  const double l = std::sqrt(d);
+  const double inv = 1.0 / l;
+  R(A, A) = l;
+  inv_pivot[A] = inv;
+  if constexpr (A + 1 < M) R.col(A).template tail<M - A - 1>() *= inv;
+  return true;
+}
+
+template <class St>
+template <int M, std::size_t... Bs>
+EIGEN_ALWAYS_INLINE void RiccatiIpm<St>::solve_lower_columns(const MatUUc& L, VecU& v,
+                                                             std::index_sequence<Bs...>) {
+  constexpr int kM = M;
+  const auto column = [&](auto b_const) {
+    constexpr int b = decltype(b_const)::value;
+    v(b) *= L(b, b);
+    if constexpr (b + 1 < kM) {
+      v.template segment<kM - b - 1>(b + 1) -= L.col(b).template segment<kM - b - 1>(b + 1) * v(b);
+    }
+  };
+  (column(std::integral_constant<int, static_cast<int>(Bs)>{}), ...);
+  static_cast<void>(column);  // M = 0: no column
 }
 
 // Yt <- Yt L^{-T} for the lower-triangular L whose pivots' reciprocals are inv_pivot: column A
@@ -776,10 +846,12 @@ EIGEN_ALWAYS_INLINE void RiccatiIpm<St>::backward_step(const Problem& p, int k, 
   VecU& v = v_[k];
   for (int a = 0; a < M; ++a) {
     const int i = M == NU ? a : free_[k][a];
-    double e = gu_[k](i) + b_col_dot(B, i, h);
-    for (int b = 0; b < a; ++b) e -= L_[k](a, b) * v(b);
-    v(a) = e * L_[k](a, a);  // the diagonal holds 1 / L(a, a)
+    v(a) = gu_[k](i) + b_col_dot(B, i, h);
   }
+  // v <- L^{-1} v by columns: v(b) is final once scaled (the diagonal holds 1 / L(b, b)) and is
+  // then taken off the entries below it, one vector update a column, in the order the
+  // row-by-row loop subtracted them.
+  solve_lower_columns<M>(L_[k], v, std::make_index_sequence<M>{});
   if (k > 0) {
     pn = gx_[k];
     St::At_times_add(p, k, h, pn);
@@ -799,19 +871,22 @@ EIGEN_ALWAYS_INLINE void RiccatiIpm<St>::forward_step(const Problem& p, int k) {
     for (int b = a + 1; b < M; ++b) e -= L_[k](b, a) * t[b];
     t[a] = e * L_[k](a, a);
   }
-  dx_[k + 1] = rdyn_[k];
-  St::A_times_add(p, k, dx_[k], dx_[k + 1]);
+  // Formed in a local: the compiler cannot tell dx_ from the problem's B, so updating dx_[k + 1]
+  // in place would store and load it again for every column.
+  VecX next = rdyn_[k];
+  St::A_times_add(p, k, dx_[k], next);
   if constexpr (M == NU) {
     for (int a = 0; a < M; ++a) du_[k](a) = t[a];
-    for (int a = 0; a < M; ++a) b_col_axpy(B, a, t[a], dx_[k + 1]);
+    for (int a = 0; a < M; ++a) b_col_axpy(B, a, t[a], next);
   } else {
     du_[k].setZero();
     for (int a = 0; a < M; ++a) {
       const int i = free_[k][a];
       du_[k](i) = t[a];
-      b_col_axpy(B, i, t[a], dx_[k + 1]);
+      b_col_axpy(B, i, t[a], next);
     }
   }
+  dx_[k + 1] = next;
 }
 
 // Slack and dual directions of every active side from the primal direction:
