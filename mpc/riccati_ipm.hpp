@@ -63,7 +63,7 @@ class RiccatiIpm : public IpmDriver<RiccatiIpm<St>, St> {
   using MatXX = Eigen::Matrix<double, NX, NX>;
   using MatXU = Eigen::Matrix<double, NX, NU>;
   using MatUU = Eigen::Matrix<double, NU, NU, (NU == 1 ? Eigen::ColMajor : Eigen::RowMajor)>;
-  using MatUUc = Eigen::Matrix<double, NU, NU>;
+  using MatUUc = Eigen::Matrix<double, NU, NU>;  ///< column-major (L_)
 
   // solve(), begin() / iterate() (slices), result(), the cap path: IpmDriver's.
   const VecX& state(int k) const { return x_[k]; }  ///< x_k, k = 0..N
@@ -669,7 +669,8 @@ bool RiccatiIpm<St>::factor_step(const Problem& p, int k, const MatXX& Pn, MatXX
 
 // ---- products with the declared patterns of A_k and B_k ----------------------------------------
 
-// dst = P B(:, i) on column i's declared rows. Dispatched on i at run time to a sum whose rows
+// dst = P B(:, i) on column i's declared rows (i in 0..nu-1, as every free index is).
+// Dispatched on i at run time to a sum whose rows
 // are compile-time constants, so the column is formed in registers in one pass. The terms are
 // added in the order of the pattern, as the loop over it that this replaces did, which started
 // from zero: the sums are the same but for the sign of an all-zero entry.
@@ -871,8 +872,8 @@ EIGEN_ALWAYS_INLINE void RiccatiIpm<St>::forward_step(const Problem& p, int k) {
     for (int b = a + 1; b < M; ++b) e -= L_[k](b, a) * t[b];
     t[a] = e * L_[k](a, a);
   }
-  // Formed in a local: the compiler cannot tell dx_ from the problem's B, so updating dx_[k + 1]
-  // in place would store and load it again for every column.
+  // Formed in a local: the compiler cannot tell dx_ from the problem's B, so it has to assume
+  // that each column's update of dx_[k + 1] in place could change B.
   VecX next = rdyn_[k];
   St::A_times_add(p, k, dx_[k], next);
   if constexpr (M == NU) {
