@@ -293,7 +293,7 @@ def problem_struct(st):
     return "\n".join(n)
 
 
-def finite_checks(st):
+def valid_data_checks(st):
     """valid_data(): every value finite, and A_k, B_k zero outside a declared pattern. Each
     member is one pass over its values, an array of matrices included."""
     c = []
@@ -885,7 +885,7 @@ def render(st, template_dir):
         "sides": side_arrays("", st.sides),
         "sides_N": side_arrays("N", st.sidesN),
         "accessors": accessors(st),
-        "valid_data_checks": finite_checks(st),
+        "valid_data_checks": valid_data_checks(st),
         "kernels_cost": kernels_cost(st),
         "kernels_dynamics": kernels_dynamics(st),
         "kernel_rows": kernel_rows(st),

@@ -67,8 +67,8 @@ bool all_finite(const M (&m)[Count]) {
 /// storage) has bits: the check of a declared pattern and of finiteness in one pass over the
 /// data. Looks only at the bits.
 inline bool finite_in_pattern(const double* v, const std::uint64_t* outside, int size, int count) {
-  // One accumulator each: this loop vectorises as it is (5.1 instructions a value, as
-  // many as the two checks in separate passes with unrolled ones), unrolled it does not.
+  // One accumulator each: GCC 12 vectorises this loop as it is (5.1 instructions a value,
+  // callgrind); unrolled like all_finite it does not (7.8).
   std::uint64_t bad = 0;
   std::uint64_t stray = 0;
   for (int c = 0; c < count; ++c) {
